@@ -127,8 +127,10 @@ def multistart_lbfgs(obj: PathObjective, v0: np.ndarray, shift: float = 0.1,
 
 def batch_search(obj: PathObjective, v0: np.ndarray,
                  scales: tuple[float, ...] = (0.06, 0.12, 0.2), step: float = 0.02,
-                 min_step: float = 4e-3, max_iter: int = 60,
-                 search_samples: int | None = 26) -> np.ndarray:
+                 min_step: float = 6e-3, max_iter: int = 60,
+                 search_samples: int | None = 26,
+                 pattern_lengths: tuple[float, ...] = (1.0, 2.0, 4.0),
+                 merged_lengths: tuple[float, ...] = (1.0, 2.0)) -> np.ndarray:
     """Batched global-then-local search; every stage scores its candidates in one call.
 
     1. Symmetry breaking: the current path and copies of it shifted normal to the path (4 axes
@@ -137,9 +139,12 @@ def batch_search(obj: PathObjective, v0: np.ndarray,
        scale of sigma_x = 0.05 m (test_optimizers.py has a recorded case); shifts of the
        cost's own size and beyond see past it.
     2. Compass (pattern) search from there, one batch per iteration: every +-step move of
-       each coordinate, the Hooke-Jeeves pattern move, and the previous iteration's improving
-       coordinate moves merged into one (so several coordinates can move in one call); the
-       best improving candidate is taken, else the step halves, down to ``min_step`` [m].
+       each coordinate; the Hooke-Jeeves pattern move x + k (x - x_prev) for each k in
+       ``pattern_lengths``; the previous iteration's improving coordinate moves merged into
+       one, also at each of ``merged_lengths`` (so several coordinates move in one call, and
+       a long way when the way is clear). The best improving candidate is taken, else the step
+       halves, down to ``min_step`` [m]: steps of 20 and 10 mm by default (a 5 mm stage
+       cost a quarter more time and did not take fewer corrections, README).
 
     Both stages score candidates on ``search_samples`` evaluation points instead of N_q
     (PathObjective.coarse; None: all N_q): a batch then costs about its fixed overhead. The
@@ -160,9 +165,11 @@ def batch_search(obj: PathObjective, v0: np.ndarray,
     for _ in range(max_iter):
         if step < min_step:
             break
-        rows = [x + step * eye, x - step * eye, (2 * x - prev)[None]]
+        rows = [x + step * eye, x - step * eye]
+        if (x != prev).any():                   # after a move: extend it
+            rows += [(x + k * (x - prev))[None] for k in pattern_lengths]
         if merged is not None:
-            rows.append(merged[None])
+            rows += [(x + k * merged)[None] for k in merged_lengths]
         trial = np.vstack(rows)
         ft = f(trial)
         gain_plus, gain_minus = fx - ft[:n], fx - ft[n:2 * n]
@@ -171,7 +178,7 @@ def batch_search(obj: PathObjective, v0: np.ndarray,
         j = int(np.argmin(ft))
         if ft[j] < fx - 1e-9:
             prev, x, fx = x, trial[j], float(ft[j])
-            merged = x + delta if np.count_nonzero(delta) > 1 else None
+            merged = delta if np.count_nonzero(delta) > 1 else None
         else:
             prev, merged = x, None
             step *= 0.5

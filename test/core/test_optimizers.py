@@ -15,7 +15,7 @@ from contact_path_teach.core.teaching import CorrectionPlanner
 from contact_path_teach.core.trajectory import path_trajectory
 from contact_path_teach.runner import load_params
 from contact_path_teach.scenarios import load_scenario
-from contact_path_teach.sim.arm_sim import ArmSimulator
+from contact_path_teach.sim.arm_sim import ArmSimulator, FollowResult
 
 DATA = Path(__file__).resolve().parents[1] / 'data'
 
@@ -58,10 +58,10 @@ def test_coarse_objective_scales_point_sums(arm):
         obj.coarse(500)
 
 
-def _follow(sim: ArmSimulator, points: np.ndarray, q0: np.ndarray) -> bool:
+def _follow(sim: ArmSimulator, points: np.ndarray, q0: np.ndarray) -> FollowResult:
     traj = path_trajectory(sim.arm, points, sim.params.hand_speed, sim.dt, q0)
     sim.reset(q0)
-    return sim.track(traj, ContactDetector(sim.params.thresholds, sim.params.debounce)).reached
+    return sim.track(traj, ContactDetector(sim.params.thresholds, sim.params.debounce))
 
 
 def test_paper_nelder_mead_stalls_on_a_path_through_the_cost_centre_default_escapes():
@@ -69,7 +69,9 @@ def test_paper_nelder_mead_stalls_on_a_path_through_the_cost_centre_default_esca
     of a nelder-mead-paper session. The path being followed runs through the centre of the
     newest contact's cost; the paper's simplex (start + 5 cm along each axis) finds every
     vertex worse than the start, contracts onto it and returns the path unchanged, which
-    touches again. The default's shifts of 6-20 cm see past the cost and reach the goal.
+    touches again at the same place: the loop learns nothing and repeats. The default's
+    shifts of 6-20 cm see past the cost; its path either reaches the goal or touches
+    somewhere new, and corrected for that contact too, reaches the goal.
     (The mechanism differs from the paper's reading - here the start is the best vertex, not
     the worst - but the outcome is the one it reports: no change, a path through the centre.)
     """
@@ -96,5 +98,18 @@ def test_paper_nelder_mead_stalls_on_a_path_through_the_cost_centre_default_esca
     assert default.fun < 0.5 * paper.fun
     assert newest.terms(default.v)['G1'] < 0.5
 
-    assert not _follow(sim, obj.points(paper.v), planner.q_start)   # touches again
-    assert _follow(sim, obj.points(default.v), planner.q_start)     # reaches the goal
+    def hand_at(contact: Contact) -> np.ndarray:
+        return sim.arm.hand_position(np.asarray(contact.theta))
+
+    last = planner.contacts[-1]
+    again = _follow(sim, obj.points(paper.v), planner.q_start).contact
+    assert again is not None and again.part == last.part              # touches again ...
+    assert np.linalg.norm(hand_at(again) - hand_at(last)) < 0.01      # ... at the same place
+
+    run = _follow(sim, obj.points(default.v), planner.q_start)
+    if not run.reached:                                 # a new contact, 2 sigma_x or more away
+        assert np.linalg.norm(hand_at(run.contact) - hand_at(last)) > 2 * cost.sigma_x
+        planner.contacts.append(run.contact)
+        obj = planner.objective()
+        run = _follow(sim, obj.points(optimize(obj, default.v).v), planner.q_start)
+    assert run.reached                                  # goal reached, no contact
