@@ -18,12 +18,11 @@ import sys
 
 import numpy as np
 
-from contact_path_teach.core.contact import Contact, ContactDetector
+from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.errors import UnreachableError
 from contact_path_teach.core.optimizers import OPTIMIZERS, optimize
 from contact_path_teach.core.path import pack_via
 from contact_path_teach.core.teaching import CorrectionPlanner
-from contact_path_teach.core.trajectory import path_trajectory
 from contact_path_teach.runner import load_params
 from contact_path_teach.scenarios import load_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator
@@ -31,12 +30,9 @@ from contact_path_teach.sim.arm_sim import ArmSimulator
 
 def _follows(sim: ArmSimulator, points: np.ndarray, q0: np.ndarray) -> bool:
     try:
-        traj = path_trajectory(sim.arm, points, sim.params.hand_speed, sim.dt, q0)
+        return sim.follow_path(points, q0).reached
     except UnreachableError:
         return False
-    sim.reset(q0)
-    p = sim.params
-    return sim.track(traj, ContactDetector(p.thresholds, p.debounce)).reached
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -48,7 +48,7 @@ from contact_path_teach.core.contact import (
     classify_contact,
 )
 from contact_path_teach.core.robot import ArmModel
-from contact_path_teach.core.trajectory import JointTrajectory, retime
+from contact_path_teach.core.trajectory import JointTrajectory, path_trajectory, retime
 from contact_path_teach.scenarios import Scenario
 from contact_path_teach.sim.scene import OBSTACLE_PREFIX, write_scene
 
@@ -358,6 +358,14 @@ class ArmSimulator:
             result.peak_contact_force_n = max(result.peak_contact_force_n, held)
             result.sim_time_s = self.time
         return result
+
+    def follow_path(self, points: np.ndarray, q0: np.ndarray) -> FollowResult:
+        """One attempt of the loop: from rest at ``q0``, follows the spline through the
+        control points ``points`` at the configured speed, watched by a fresh detector.
+        Raises UnreachableError if the path leaves the tool-down workspace."""
+        traj = path_trajectory(self.arm, points, self.params.hand_speed, self.dt, q0)
+        self.reset(q0)
+        return self.follow(traj, ContactDetector(self.params.thresholds, self.params.debounce))
 
     def _back_off(self, traj: JointTrajectory, result: FollowResult,
                   on_step: StepHook | None) -> int:

@@ -7,15 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from contact_path_teach.core.contact import Contact, ContactDetector
+from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.costs import CostContact, CostParams, PathObjective
 from contact_path_teach.core.optimizers import OPTIMIZERS, optimize, regular_simplex
 from contact_path_teach.core.path import pack_via
 from contact_path_teach.core.teaching import CorrectionPlanner
-from contact_path_teach.core.trajectory import path_trajectory
 from contact_path_teach.runner import load_params
 from contact_path_teach.scenarios import load_scenario
-from contact_path_teach.sim.arm_sim import ArmSimulator, FollowResult
+from contact_path_teach.sim.arm_sim import ArmSimulator
 
 DATA = Path(__file__).resolve().parents[1] / 'data'
 
@@ -58,12 +57,6 @@ def test_coarse_objective_scales_point_sums(arm):
         obj.coarse(500)
 
 
-def _follow(sim: ArmSimulator, points: np.ndarray, q0: np.ndarray) -> FollowResult:
-    traj = path_trajectory(sim.arm, points, sim.params.hand_speed, sim.dt, q0)
-    sim.reset(q0)
-    return sim.track(traj, ContactDetector(sim.params.thresholds, sim.params.debounce))
-
-
 def test_paper_nelder_mead_stalls_on_a_path_through_the_cost_centre_default_escapes():
     """A recorded stall (paper, Fig. 16): generated scenario seed 1 #43, the 10th correction
     of a nelder-mead-paper session. The path being followed runs through the centre of the
@@ -102,14 +95,14 @@ def test_paper_nelder_mead_stalls_on_a_path_through_the_cost_centre_default_esca
         return sim.arm.hand_position(np.asarray(contact.theta))
 
     last = planner.contacts[-1]
-    again = _follow(sim, obj.points(paper.v), planner.q_start).contact
+    again = sim.follow_path(obj.points(paper.v), planner.q_start).contact
     assert again is not None and again.part == last.part              # touches again ...
     assert np.linalg.norm(hand_at(again) - hand_at(last)) < 0.01      # ... at the same place
 
-    run = _follow(sim, obj.points(default.v), planner.q_start)
+    run = sim.follow_path(obj.points(default.v), planner.q_start)
     if not run.reached:                                 # a new contact, 2 sigma_x or more away
         assert np.linalg.norm(hand_at(run.contact) - hand_at(last)) > 2 * cost.sigma_x
         planner.contacts.append(run.contact)
         obj = planner.objective()
-        run = _follow(sim, obj.points(optimize(obj, default.v).v), planner.q_start)
+        run = sim.follow_path(obj.points(optimize(obj, default.v).v), planner.q_start)
     assert run.reached                                  # goal reached, no contact
