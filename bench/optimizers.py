@@ -96,10 +96,22 @@ def main(argv: list[str] | None = None) -> int:
               f'{s["evaluations_median"]:.0f} | {s["objective_sum"]:.2f} | '
               f'{not_worse}/{len(sel)} | {within}/{len(sel)} | {s["succeeds"]}/{len(sel)} |')
     if 'nelder-mead-paper' in summary:
+        # three readings of "x times less": ratio of the medians, median of the ratios on each
+        # history, ratio of the total times
         b = summary['nelder-mead-paper']['ms_median']
+        base_ms = {(r['scenario'], r['correction']): r['ms'] for r in rows
+                   if r['optimizer'] == 'nelder-mead-paper'}
         for name in opts:
-            print(f'{name}: median time {b / summary[name]["ms_median"]:.1f}x less than '
-                  'nelder-mead-paper')
+            sel = [r for r in rows if r['optimizer'] == name]
+            per_case = [base_ms[(r['scenario'], r['correction'])] / r['ms'] for r in sel]
+            total = sum(base_ms.values()) / sum(r['ms'] for r in sel)
+            summary[name].update(speedup_of_medians=b / summary[name]['ms_median'],
+                                 speedup_median_per_history=statistics.median(per_case),
+                                 speedup_of_totals=total)
+            s = summary[name]
+            print(f'{name}: {s["speedup_of_medians"]:.1f}x less time than nelder-mead-paper at '
+                  f'the median; per history {s["speedup_median_per_history"]:.1f}x (median), '
+                  f'in total {total:.1f}x')
     if args.json:
         Path(args.json).write_text(json.dumps({'summary': summary, 'rows': rows}, indent=1))
     return 0
