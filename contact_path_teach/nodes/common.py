@@ -34,6 +34,7 @@ from contact_path_teach.core.robot import ArmModel
 
 __all__ = ['CONTACT_HISTORY_DEPTH', 'FRAME_ID', 'TOOL_DOWN_QUATERNION', 'Allowed',
            'JointStateReader', 'MessageError', 'ParameterRangeError', 'arm_from_description',
+           'arm_from_description_message',
            'check_parameter', 'contact_to_event',
            'declare', 'event_to_contact', 'float_array', 'flush_publishers', 'latched_qos',
            'ns_to_stamp', 'points_to_pose_array', 'pose_array_to_points', 'reliable_qos',
@@ -283,6 +284,16 @@ def arm_from_description(text: str) -> ArmModel:
         return ArmModel(handle.name)
     finally:
         os.unlink(handle.name)
+
+
+def arm_from_description_message(node: Any, msg: Any) -> ArmModel | None:
+    """ArmModel from a ``robot_description`` String message; None, with the reason logged on
+    ``node``, if the message cannot be used (the node keeps running and waits for the next)."""
+    try:
+        return arm_from_description(msg.data)
+    except ContactPathTeachError as exc:
+        node.get_logger().error(f'cannot use robot_description: {exc}')
+        return None
 
 
 # --- contacts ----------------------------------------------------------------------------------

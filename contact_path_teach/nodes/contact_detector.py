@@ -40,14 +40,13 @@ from contact_path_teach.core.contact import (
     ContactTorque,
     classify_contact,
 )
-from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.nodes.common import (
     CONTACT_HISTORY_DEPTH,
     FRAME_ID,
     Allowed,
     JointStateReader,
     MessageError,
-    arm_from_description,
+    arm_from_description_message,
     contact_to_event,
     declare,
     latched_qos,
@@ -133,10 +132,8 @@ class ContactDetectorNode(Node):
 
     # --- inputs --------------------------------------------------------------------------
     def _on_description(self, msg: String) -> None:
-        try:
-            arm = arm_from_description(msg.data)
-        except ContactPathTeachError as exc:
-            self.get_logger().error(f'cannot use robot_description: {exc}')
+        arm = arm_from_description_message(self, msg)
+        if arm is None:
             return
         self.arm = arm
         self.residual = ContactTorque(arm, self.estimator)

@@ -46,7 +46,7 @@ from contact_path_teach.nodes.common import (
     FRAME_ID,
     TOOL_DOWN_QUATERNION,
     Allowed,
-    arm_from_description,
+    arm_from_description_message,
     declare,
     event_to_contact,
     latched_qos,
@@ -163,11 +163,10 @@ class PlannerNode(Node):
 
     # --- inputs --------------------------------------------------------------------------
     def _on_description(self, msg: String) -> None:
-        try:
-            self.arm = arm_from_description(msg.data)
-        except ContactPathTeachError as exc:
-            self.get_logger().error(f'cannot use robot_description: {exc}')
+        arm = arm_from_description_message(self, msg)
+        if arm is None:
             return
+        self.arm = arm
         if self._resume_data is not None:
             data, self._resume_data = self._resume_data, None
             self._resume(data)

@@ -23,14 +23,14 @@ from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from contact_path_teach.core.errors import ContactPathTeachError, UnreachableError, WaypointError
+from contact_path_teach.core.errors import UnreachableError, WaypointError
 from contact_path_teach.core.path import validate_waypoints
 from contact_path_teach.core.trajectory import path_trajectory
 from contact_path_teach.nodes.common import (
     FRAME_ID,
     Allowed,
     MessageError,
-    arm_from_description,
+    arm_from_description_message,
     declare,
     latched_qos,
     points_to_pose_array,
@@ -123,11 +123,10 @@ class TeachNode(Node):
 
     # --- inputs --------------------------------------------------------------------------
     def _on_description(self, msg: String) -> None:
-        try:
-            self.arm = arm_from_description(msg.data)
-        except ContactPathTeachError as exc:
-            self.get_logger().error(f'cannot use robot_description: {exc}')
+        arm = arm_from_description_message(self, msg)
+        if arm is None:
             return
+        self.arm = arm
         self.get_logger().info('arm model received')
         if self._queued is not None:
             (points, frame), self._queued = self._queued, None

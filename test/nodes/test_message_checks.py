@@ -13,7 +13,9 @@ from hypothesis import strategies as st
 from node_helpers import REPO
 import numpy as np
 import pytest
+import rclpy
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 import yaml
 
 from contact_path_teach.nodes.common import (
@@ -21,6 +23,7 @@ from contact_path_teach.nodes.common import (
     JointStateReader,
     MessageError,
     ParameterRangeError,
+    arm_from_description_message,
     check_parameter,
     waypoints_from_pose_array,
 )
@@ -224,3 +227,22 @@ def test_node_refuses_to_start_with_a_parameter_out_of_range(tmp_path, node, par
     assert proc.returncode == 2, (proc.stdout, proc.stderr)
     assert words in proc.stderr, proc.stderr
     assert 'Traceback' not in proc.stderr
+
+
+def test_robot_description_message_gives_the_arm_or_logs_why(monkeypatch, capfd):
+    """The real model file gives the 6-joint arm; text that is not MJCF gives None and the
+    node's log says why (the node goes on waiting for a usable description)."""
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('description_check', context=context)
+    try:
+        arm = arm_from_description_message(
+            node, String(data=(REPO / 'models' / 'arm6.xml').read_text()))
+        assert arm is not None and tuple(arm.joint_names) == JOINTS
+        assert arm_from_description_message(node, String(data='robot: arm6')) is None
+        assert 'cannot use robot_description: robot_description is not XML' in \
+            capfd.readouterr().err
+    finally:
+        node.destroy_node()
+        rclpy.shutdown(context=context)
