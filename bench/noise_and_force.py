@@ -64,6 +64,7 @@ def free_motion(scenario: Scenario, params: SimParams, seconds: float) -> dict:
     free = parse_scenario({'name': f'{scenario.name}_free', 'holds_object': scenario.holds_object,
                            'obstacles': [], 'waypoints': scenario.waypoints.tolist()})
     sim = ArmSimulator(free, params)
+    params = sim.params                       # with the arm's gains and thresholds
     q0, _ = sim.arm.ik_tool_down(free.waypoints[0])
     forward = path_trajectory(sim.arm, free.waypoints, params.hand_speed, sim.dt, q0)
     backward = retime(forward.q[::-1], forward.x[::-1], params.hand_speed, sim.dt,

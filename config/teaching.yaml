@@ -21,18 +21,16 @@ sim:
   hand_speed: 0.05          # [m/s]
   return_speed: 0.10        # back to the start along the executed path [m/s]
   ramp_s: 0.5               # speed ramps [s]
-  kp: [600.0, 600.0, 300.0, 60.0, 60.0, 15.0]   # joint PD [N m/rad]
-  kd: [40.0, 40.0, 20.0, 4.0, 4.0, 1.5]         # [N m s/rad]
+  # per arm (config/arms/<arm>.yaml sim:): kp, kd [joint PD], thresholds, impact_force_per_speed;
+  # set here they apply to every arm (one value per joint of the arm)
   torque_source: joint_sensor   # joint_sensor (torque sensor in each joint) | motor
   estimator: inverse_dynamics   # tau_c = tau_s - RNEA(q, dq, ddq) | gravity (paper Eq. 1)
   angle_noise_rad: 0.0      # std of joint angle noise [rad]; realistic 5e-5 (README)
   torque_noise_nm: 0.0      # std of joint torque noise [N m]; realistic 0.03 (README)
   noise_seed: 0
-  thresholds: [1.5, 1.5, 1.0, 0.5, 0.5, 0.3]    # contact when |tau_c| exceeds [N m]
-  debounce: 5               # ... for this many consecutive 1 ms samples
+  debounce: 5               # contact when |tau_c| exceeds its threshold this many 1 ms samples
   settle_s: 0.3             # hold after a stop [s]
   goal_tolerance: 0.01      # [m]
   log_every: 10             # executed path logged every 10 steps = 100 Hz
   force_limit_n: 65.0       # contact force limit [N]: ISO/TS 15066 Table A.2, lowest quasi-static
-  impact_force_per_speed: 1200.0  # worst impact force per approach speed [N s/m] (measured)
   backoff_m: 0.005          # retract along the path after a stop [m]

@@ -12,6 +12,7 @@ from typing import Any, Callable
 import yaml
 
 from contact_path_teach import share_path
+from contact_path_teach.arms import PER_JOINT_SIM
 from contact_path_teach.core.contact import ContactDetector
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.core.errors import ScenarioError
@@ -25,6 +26,8 @@ __all__ = ['load_params', 'run_session', 'sim_params_from_mapping']
 
 
 def sim_params_from_mapping(data: dict[str, Any] | None, source: str = 'parameters') -> SimParams:
+    """Validated SimParams from a ``sim:`` mapping. Per-joint values (kp, kd, thresholds) are
+    checked against the arm's joint count when the simulator takes them (SimParams.for_arm)."""
     data = dict(data or {})
     known = {f.name: f for f in fields(SimParams)}
     unknown = sorted(set(data) - set(known))
@@ -35,9 +38,11 @@ def sim_params_from_mapping(data: dict[str, Any] | None, source: str = 'paramete
     kwargs: dict[str, Any] = {}
     for name, value in data.items():
         default = getattr(defaults, name)
-        if isinstance(default, tuple):
-            if not isinstance(value, (list, tuple)) or len(value) != len(default):
-                raise ScenarioError(f'{source}: {name} must be {len(default)} numbers')
+        if name in PER_JOINT_SIM:
+            if not isinstance(value, (list, tuple)) or not value or not all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+                raise ScenarioError(f'{source}: {name} must be a list of numbers, one per '
+                                    'joint')
             kwargs[name] = tuple(float(v) for v in value)
         elif isinstance(default, str):
             kwargs[name] = str(value)
@@ -104,6 +109,7 @@ def run_session(scenario: Scenario, method: str = 'joint', optimizer: str = DEFA
         sim_params = sim_params or default_sim
     sim = ArmSimulator(scenario, sim_params, model_path=model_path, scene_path=scene_path)
     planner = CorrectionPlanner(sim.arm, scenario.waypoints, cost_params, method, optimizer)
+    sim_params = sim.params                      # with the arm's gains and thresholds
     detector = ContactDetector(sim_params.thresholds, sim_params.debounce)
     session = TeachingSession(sim, planner, detector, sim_params.hand_speed, on_event)
     if viewer:

@@ -4,6 +4,7 @@ Format (metres, radians)::
 
     name: pattern01
     description: free text
+    arm: arm6                     # optional: config/arms/<arm>.yaml (default arm6, the reference)
     holds_object: true            # the gripper holds the 0.06 x 0.06 x 0.12 m box
     waypoints:                    # hand positions, tool pointing down: start, via..., goal
       - [0.45, -0.35, 0.30]
@@ -39,8 +40,9 @@ from contact_path_teach.core.path import validate_waypoints
 __all__ = ['Obstacle', 'Scenario', 'builtin_scenarios', 'load_scenario', 'parse_scenario']
 
 OBSTACLE_SIZES = {'box': 3, 'cylinder': 2, 'sphere': 1}
-TOP_FIELDS = {'name', 'description', 'holds_object', 'waypoints', 'obstacles', 'expect',
+TOP_FIELDS = {'name', 'description', 'arm', 'holds_object', 'waypoints', 'obstacles', 'expect',
               'witness'}
+DEFAULT_ARM = 'arm6'
 OBSTACLE_FIELDS = {'name', 'type', 'position', 'size', 'yaw', 'quaternion'}
 
 
@@ -67,12 +69,15 @@ class Scenario:
     expect: dict[str, Any] = field(default_factory=dict)
     source: str = ''
     witness: np.ndarray | None = None     # via points of a path known to be free (proof)
+    arm: str = DEFAULT_ARM                # config/arms/<arm>.yaml
 
     def to_dict(self) -> dict[str, Any]:
-        out: dict[str, Any] = {'name': self.name, 'description': self.description,
-                               'holds_object': self.holds_object,
-                               'waypoints': self.waypoints.tolist(),
-                               'obstacles': [o.to_dict() for o in self.obstacles]}
+        out: dict[str, Any] = {'name': self.name, 'description': self.description}
+        if self.arm != DEFAULT_ARM:
+            out['arm'] = self.arm
+        out.update({'holds_object': self.holds_object,
+                    'waypoints': self.waypoints.tolist(),
+                    'obstacles': [o.to_dict() for o in self.obstacles]})
         if self.expect:
             out['expect'] = dict(self.expect)
         if self.witness is not None:
@@ -170,8 +175,11 @@ def parse_scenario(data: Any, source: str = '<scenario>') -> Scenario:
         if not isinstance(raw_w, list) or not raw_w:
             raise ScenarioError(f'{source}.witness: expected a list of via points [x, y, z]')
         witness = np.array([_vector(p, 3, f'{source}.witness[{i}]') for i, p in enumerate(raw_w)])
+    arm = data.get('arm', DEFAULT_ARM)
+    if not isinstance(arm, str) or not arm:
+        raise ScenarioError(f'{source}.arm: must be the name of an arm file, got {arm!r}')
     return Scenario(name, waypoints, obstacles, holds, str(data.get('description', '')),
-                    expect, source, witness)
+                    expect, source, witness, arm)
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -7,15 +7,16 @@ exerts on the obstacle, pointing into it.
 Contact part (the project's rule, its accuracy measured against MuJoCo's contact list):
 a force on link k loads no joint distal to k, so each part is a hypothesis scored by the torque
 it cannot explain, in units of the torque noise, and the more proximal explanation is preferred
-(parsimony: a distal contact would load the distal joints):
+(parsimony: a distal contact would load the distal joints). The arm file lists the parts
+(config/arms/<arm>.yaml ``parts``), proximal first; on the reference arm:
 
 - upper arm (link 2): torque on joints 1-2 only;
-- forearm line (link 4): torque on joints 1-3 only. The elbow (link 3) and the forearm (link
+- forearm line (link 4): torque on joints 1-4 only. The elbow (link 3) and the forearm (link
   4) lie on one line (joint 3 - joint 5) split only by the roll joint 4, which a force through
   that line does not load: torques cannot tell them apart, so both are the forearm line, and
   its cost uses joints 1-4 (joint 4 stays 0 along tool-down paths, paper Fig. 6 uses 1-3);
 - hand / held object: otherwise; a force of any direction at a point on the tool axis, from
-  joint 6 to the end of the held object, fitted by weighted least squares, tells which.
+  the last joint to the end of the held object, fitted by weighted least squares, tells which.
 """
 
 from __future__ import annotations
@@ -81,9 +82,10 @@ class Contact:
     def from_dict(cls, data: dict[str, Any]) -> 'Contact':
         names = cls.__dataclass_fields__.keys()
         kwargs = {k: data[k] for k in names if k in data}
+        n = len(data.get('theta', ())) or 6
         for key in ('theta', 'tau', 'tau_measured', 'position', 'force'):
             kwargs[key] = np.asarray(kwargs.get(key, np.zeros(3 if key in ('position', 'force')
-                                                             else 6)), float)
+                                                             else n)), float)
         return cls(**kwargs)
 
 
@@ -117,7 +119,7 @@ class ContactTorque:
         if self.estimator == 'gravity':
             return tau_s - self.arm.gravity(q)
         if self._t is None or t <= self._t:
-            qdd = np.zeros(6)
+            qdd = np.zeros(len(qd))
         else:
             qdd = (qd - self._qd) / (t - self._t)
         self._t, self._qd = t, np.array(qd, float)
@@ -134,8 +136,10 @@ class ContactDetector:
 
     def __init__(self, thresholds: np.ndarray, debounce: int = 5) -> None:
         self.thresholds = np.asarray(thresholds, float)
-        if self.thresholds.shape != (6,) or np.any(self.thresholds <= 0):
-            raise ValueError(f'thresholds must be 6 positive torques [N m], got {thresholds}')
+        if self.thresholds.ndim != 1 or not self.thresholds.size or \
+                np.any(~(self.thresholds > 0)):
+            raise ValueError(f'thresholds must be positive torques [N m], one per joint, got '
+                             f'{thresholds}')
         if debounce < 1:
             raise ValueError(f'debounce must be >= 1 sample, got {debounce}')
         self.debounce = int(debounce)
@@ -159,12 +163,11 @@ def hand_force(arm: ArmModel, theta: np.ndarray, tau: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(jv.T, tau, rcond=None)[0]
 
 
-# Torque noise per joint in tau_c: a floor (half the free-motion residual of slow PD following,
-# about 0.3, 0.15, 0.1, 0.02, 0.01, 0.01 N m, is what the inverse-dynamics estimate leaves) plus
-# a share of |tau_c| for friction and impact transients. PARSIMONY is the score a more distal
-# hypothesis must win by. The three were chosen on the contacts of the ten built-in patterns
-# (84 of 87 right) and are checked on generated scenarios (README).
-RESIDUAL_FLOOR = np.array([0.15, 0.15, 0.12, 0.03, 0.03, 0.03])
+# Torque noise per joint in tau_c: a floor (the arm file's residual_floor: about half the
+# free-motion residual of slow PD following, 0.15, 0.15, 0.12, 0.03, 0.03, 0.03 N m on the
+# reference arm) plus a share of |tau_c| for friction and impact transients. PARSIMONY is the
+# score a more distal hypothesis must win by. The constants were chosen on the contacts of the
+# ten built-in patterns (84 of 87 right) and are checked on generated scenarios (README).
 RESIDUAL_SHARE = 0.05
 PARSIMONY = 0.5
 
@@ -174,38 +177,43 @@ def classify_contact(arm: ArmModel, theta: np.ndarray, tau: np.ndarray,
     """Decides the contact part from (theta_c, tau_c); see the module docstring for the rule.
 
     Each hypothesis is scored by the torque it leaves unexplained, in units of the noise
-    sigma_j = RESIDUAL_FLOOR_j + RESIDUAL_SHARE |tau_c| (root sum of squares): upper arm, the
-    torques on joints 3-6; forearm line, on joints 4-6; hand or held object, the residual of
-    the best force at a point on the tool axis. The lowest score wins, each more distal
-    hypothesis paying PARSIMONY. A torque on joint 1 alone (a force parallel to the pitch axes,
-    e.g. a sideways sweep) fits every link; it goes to the upper arm.
+    sigma_j = residual_floor_j + RESIDUAL_SHARE |tau_c| (root sum of squares): an arm part that
+    loads joints 1..k, the torques on joints k+1..n; hand or held object, the residual of the best
+    force at a point on the tool axis. The lowest score wins, each more distal hypothesis
+    paying PARSIMONY more. A torque on joint 1 alone (a force parallel to the pitch axes, e.g.
+    a sideways sweep) fits every link; it goes to the most proximal part.
     """
     theta = np.asarray(theta, float)
     tau = np.asarray(tau, float)
-    sigma = RESIDUAL_FLOOR + RESIDUAL_SHARE * float(np.linalg.norm(tau))
+    n = arm.nq
+    parts = arm.spec.parts
+    sigma = np.asarray(arm.spec.residual_floor) + RESIDUAL_SHARE * float(np.linalg.norm(tau))
     pts = arm.joint_origins(theta)
     tool = arm.tool_axis(theta)
-    hand = pts[6]
+    hand = pts[n]
     # hand / held object: a force of any direction at a point on the tool axis
     tip = hand + tool * (arm.held_object_length if holds_object else 0.0)
     best_h = (np.inf, hand, np.zeros(3))
     for s in np.linspace(0.0, 1.0, samples):
-        p = pts[5] + s * (tip - pts[5])
-        a = arm.point_jacobian(theta, 6, p).T
+        p = pts[n - 1] + s * (tip - pts[n - 1])
+        a = arm.point_jacobian(theta, n, p).T
         f = np.linalg.lstsq(a / sigma[:, None], tau / sigma, rcond=None)[0]
         res = float(np.linalg.norm((tau - a @ f) / sigma))
         if res < best_h[0]:
             best_h = (res, p, f)
-    scores = {'link2': float(np.linalg.norm(tau[2:] / sigma[2:])),
-              'forearm': float(np.linalg.norm(tau[3:] / sigma[3:])) + PARSIMONY,
-              'hand': best_h[0] + 2 * PARSIMONY}
+    scores = {part.name: float(np.linalg.norm(tau[part.loads:] / sigma[part.loads:]))
+              + i * PARSIMONY for i, part in enumerate(parts)}
+    scores['hand'] = best_h[0] + len(parts) * PARSIMONY
     chosen = min(scores, key=scores.get)
     if chosen == 'hand':
         along = float(np.dot(best_h[1] - hand, tool))
         part = PART_OBJECT if holds_object and along > 1e-3 else PART_HAND
-        return ContactEstimate(part, 6, hand.copy() if part == PART_HAND else best_h[1],
+        return ContactEstimate(part, n, hand.copy() if part == PART_HAND else best_h[1],
                                best_h[2], scores)
-    k, start, end = (2, pts[1], pts[2]) if chosen == 'link2' else (4, pts[2], pts[4])
+    spec_part = arm.spec.part(chosen)
+    k = spec_part.joints
+    a, b = spec_part.segment
+    start, end = pts[a - 1], pts[b - 1]
     # k torques do not fix the force's point on the link; report the point that explains
     # them with the least force
     best = (np.inf, start, np.zeros(3))

@@ -26,6 +26,9 @@ __all__ = ['CostContact', 'CostParams', 'METHODS', 'PathObjective', 'g1_window',
            'make_cost_contact', 'repeat_weights']
 
 METHODS = ('joint', 'hand')   # 'joint': with g1^theta; 'hand': the paper's "without"
+# numeric IK inside the search: a point counts as solved this close [m] (a tenth of a mm moves
+# g1^theta by about 1e-3 of sigma_theta)
+IK_SEARCH_TOLERANCE = 1e-4
 
 
 @dataclass
@@ -205,6 +208,9 @@ class PathObjective:
         self.limit_mid = 0.5 * (arm.upper + arm.lower)
         self.limit_half = 0.5 * (arm.upper - arm.lower)
         self.evaluations = 0
+        # numeric IK: the joint path of the first path scored (the one the search starts
+        # from), shared with coarse() copies; every later path starts its IK from it
+        self._ik_anchor: dict[str, np.ndarray] = {}
 
     def coarse(self, n_samples: int) -> 'PathObjective':
         """The same L on ``n_samples`` evaluation points instead of N_q, for a search to
@@ -234,7 +240,7 @@ class PathObjective:
         pts = self.points(v)                                      # (B, N, 3)
         xq = sample_spline(pts, self.n_samples)                   # (B, Nq, 3)
         need_ik = bool(self.joint_contacts) or p.alpha_limits > 0
-        theta_q, excess = self.arm.ik_tool_down(xq, self.q_start) if need_ik else (None, None)
+        theta_q, excess = self.ik(xq) if need_ik else (None, None)
         g1 = np.sum(self.g1_field(xq, theta_q), axis=-1)                          # Eq. 5
         g2 = np.sum(np.linalg.norm(pts - self.initial_points, axis=-1), axis=-1)  # Eq. 18
         g3 = path_length(xq)                                                       # Eq. 19
@@ -264,7 +270,7 @@ class PathObjective:
         """max_i w_i g1(x, c_i) at (B, K, 3) hand points (theta_q: their IK) -> (B, K)."""
         p = self.params
         if theta_q is None and self.joint_contacts:
-            theta_q = self.arm.ik_tool_down(xq, self.q_start)[0]
+            theta_q = self.ik(xq)[0]
         fields = []
         for space, joints, centers, bases, weights in self._groups:
             if space == 'hand':
@@ -279,6 +285,36 @@ class PathObjective:
         if not fields:
             return np.zeros(xq.shape[:-1])
         return np.max(np.concatenate(fields, axis=-1), axis=-1)
+
+    def ik(self, xq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """theta^q = IK(x^q) (Eq. 11) of (B, K, 3) evaluation points: (theta (B, K, n),
+        reach excess (B, K)).
+
+        Closed form: the branch continuous along each path from q_start. Numeric: the first
+        path scored is solved along its length from q_start (ArmModel.ik_tool_down); every
+        path after it starts its iterations from that joint path at the same spline
+        parameter, so each stays on its branch at the cost of a few iterations.
+        """
+        if self.arm.spec.ik == 'closed_form':
+            return self.arm.ik_tool_down(xq, self.q_start)
+        anchor = self._ik_anchor.get('q')
+        if anchor is None:
+            ref = sample_spline(self.points(self.v_anchor), self.params.n_q)
+            anchor = self.arm.ik_tool_down(ref, self.q_start)[0]
+            self._ik_anchor['q'] = anchor
+        k = xq.shape[-2]
+        rows = np.rint(np.linspace(0.0, anchor.shape[0] - 1, k)).astype(int)
+        return self.arm.ik_from(xq, anchor[rows], iterations=8, tolerance=IK_SEARCH_TOLERANCE)
+
+    @property
+    def v_anchor(self) -> np.ndarray:
+        """The via vector the numeric IK is anchored on (see ``ik``)."""
+        return self._ik_anchor.get('v', self.v_init)
+
+    def anchor(self, v: np.ndarray) -> None:
+        """Anchors the numeric IK on the path of ``v`` (the path the search starts from)."""
+        self._ik_anchor.clear()
+        self._ik_anchor['v'] = np.asarray(v, float).copy()
 
     def batch(self, v: np.ndarray) -> np.ndarray:
         return self.term_batch(v)['L']

@@ -214,6 +214,7 @@ def optimize(obj: PathObjective, v0: np.ndarray | None = None,
     if name not in OPTIMIZERS:
         raise ValueError(f'unknown optimizer {name!r}; choose from {sorted(OPTIMIZERS)}')
     v0 = obj.v_init if v0 is None else np.asarray(v0, float)
+    obj.anchor(v0)
     fun_init = obj(v0)
     obj.evaluations = 0
     t0 = time.perf_counter()

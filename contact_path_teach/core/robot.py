@@ -1,13 +1,21 @@
-"""The arm from its MJCF through Pinocchio: FK, Jacobians, gravity, and tool-down IK.
+"""The arm through Pinocchio: FK, Jacobians, gravity, inverse dynamics, and tool-down IK.
 
-The MuJoCo simulator loads the same file, so kinematics and gravity cannot drift apart
-(test/core/test_robot.py checks both against MuJoCo).
+Any serial arm of revolute joints: the reference arm from its MJCF (the file MuJoCo also
+loads), a URDF arm (UR5, Panda, ...) from the URDF text its MuJoCo scene is built from
+(``description.robot_description_urdf``), so kinematics and gravity cannot drift apart
+(test/core/test_robot.py and test_description.py check both against MuJoCo). What the
+description does not say (hand frame, teaching posture, part classes) comes from the arm file
+(``arms.ArmSpec``).
 
-IK is closed form for the reference geometry (a vertical articulated arm whose joints 3, 4, 5
-lie on one line, with the tool pointing straight down and joint 4 at zero): it runs on whole
-batches of points at once, which the optimisers need (method.md Eq. 11-17: theta^q = IK(x^q)
-for every evaluation point of every candidate path). The link lengths are read from the model,
-and the structure is checked when the model is loaded.
+Tool-down IK runs on whole batches of points, which the optimisers need (method.md Eq. 11-17:
+theta^q = IK(x^q) for every evaluation point of every candidate path):
+
+- ``closed_form`` (the reference geometry only: a vertical articulated arm whose joints 3, 4, 5
+  lie on one line, tool straight down, joint 4 at zero; the link lengths are read from the model
+  and the structure is checked when it is loaded);
+- ``numeric`` (any serial arm): damped least squares on batched FK and Jacobians
+  (core/kinematics.py), warm-started along the path so the branch stays continuous, with a
+  null-space pull toward the arm's home posture for more than 6 joints.
 """
 
 from __future__ import annotations
@@ -19,12 +27,17 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pinocchio as pin
 
+from contact_path_teach.arms import ArmSpec, load_arm
 from contact_path_teach.core.errors import ModelError
+from contact_path_teach.core.kinematics import SerialChain, ToolDownIK
 
 __all__ = ['ArmModel', 'LinkSegment', 'TOOL_DOWN']
 
-# Fixed hand orientation while teaching: tool axis along -z (Ry(pi)), tool x along -x.
+# Fixed hand orientation of the reference arm while teaching: tool axis along -z (Ry(pi)),
+# tool x along -x. Other arms: the hand orientation at their home posture (ArmModel.tool_down).
 TOOL_DOWN = np.array([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
+# numeric IK: a point is reached when the hand is this close [m] (the excess reported beyond)
+IK_REACHED = 1e-4
 
 
 @dataclass(frozen=True)
@@ -38,34 +51,70 @@ class LinkSegment:
 
 
 class ArmModel:
-    """A 6-DOF arm loaded from MJCF: kinematics and gravity by Pinocchio.
+    """A serial arm: kinematics and gravity by Pinocchio, from MJCF or URDF.
 
-    Angles in rad, lengths in m, torques in N m. ``hand_site`` is the MJCF site at the hand point
-    (the tool flange); it is a Pinocchio operational frame of the same name.
+    Angles in rad, lengths in m, torques in N m. ``hand_site`` names the hand point (the tool
+    flange): an MJCF site or a URDF link, a Pinocchio frame either way. ``ArmModel(path)`` loads
+    an MJCF file of the reference arm (or of ``spec``); ``ArmModel.from_urdf`` a URDF text.
     """
 
-    def __init__(self, mjcf_path: str | Path, hand_site: str = 'flange') -> None:
+    def __init__(self, mjcf_path: str | Path, hand_site: str | None = None,
+                 spec: ArmSpec | None = None) -> None:
         path = Path(mjcf_path)
         if not path.is_file():
             raise ModelError(f'robot model file not found: {path}')
+        spec = spec or load_arm()
         try:
-            self.model = pin.buildModelFromMJCF(str(path))
+            model = pin.buildModelFromMJCF(str(path))
         except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
             raise ModelError(f'Pinocchio cannot load {path}: {exc}') from exc
-        self.path = path
-        self.data = self.model.createData()
-        if self.model.nq != 6:
-            raise ModelError(f'{path}: expected a 6-DOF arm, the model has nq={self.model.nq}')
-        if not self.model.existFrame(hand_site):
-            raise ModelError(f'{path}: no site named {hand_site!r} (the hand point)')
+        self._setup(model, spec, str(path), hand_site or spec.hand_frame,
+                    _mjcf_held_object_length(path, spec))
+
+    @classmethod
+    def from_urdf(cls, text: str, spec: ArmSpec, source: str = 'URDF') -> 'ArmModel':
+        """The arm from URDF text (``description.robot_description_urdf``)."""
+        try:
+            model = pin.buildModelFromXML(text)
+        except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
+            raise ModelError(f'Pinocchio cannot load {source}: {exc}') from exc
+        self = cls.__new__(cls)
+        held = 0.0
+        if model.existFrame('held_object'):
+            held = spec.held_center + 0.5 * spec.held_size[2]
+        self._setup(model, spec, source, spec.hand_frame, held)
+        return self
+
+    def _setup(self, model: pin.Model, spec: ArmSpec, source: str, hand_site: str,
+               held_object_length: float) -> None:
+        self.spec = spec
+        self.model = model
+        self.path = Path(source)
+        self.data = model.createData()
+        n = spec.n_joints
+        if model.nq != n or model.njoints - 1 != n:
+            raise ModelError(f'{source}: arm {spec.name} ({spec.source}) has {n} joints, '
+                             f'the model has nq={model.nq} in {model.njoints - 1} joint(s)')
+        if not model.existFrame(hand_site):
+            raise ModelError(f'{source}: no site or link named {hand_site!r} (the hand point)')
+        self.nq = n
         self.hand_site = hand_site
-        self.hand_frame = self.model.getFrameId(hand_site)
-        self.joint_names = [self.model.names[i] for i in range(1, self.model.njoints)]
-        self.link_names = [self.model.frames[self._body_frame(j)].name for j in range(1, 7)]
-        self.lower = self.model.lowerPositionLimit.copy()
-        self.upper = self.model.upperPositionLimit.copy()
-        self._read_geometry()
-        self.held_object_length = _held_object_length(path)
+        self.hand_frame = model.getFrameId(hand_site)
+        self.joint_names = [model.names[i] for i in range(1, model.njoints)]
+        self.link_names = [model.frames[self._body_frame(j)].name for j in range(1, n + 1)]
+        self.lower = model.lowerPositionLimit.copy()
+        self.upper = model.upperPositionLimit.copy()
+        self.effort_limit = model.effortLimit.copy()
+        self.held_object_length = held_object_length
+        self.home = np.array(spec.home, float)
+        self.chain = SerialChain(model, self.hand_frame)
+        self.tool_down = self.hand_pose(self.home).rotation.copy()
+        if self.tool_down[2, 2] > -0.999:
+            raise ModelError(f'{spec.source}: home posture does not point the tool down '
+                             f'(tool axis {self.tool_down[:, 2].round(3).tolist()})')
+        self._read_geometry(source)
+        self.numeric_ik = ToolDownIK(self.chain, self.tool_down, self.lower, self.upper,
+                                     self.home)
 
     # --- model structure -------------------------------------------------------------------
     def _body_frame(self, joint_id: int) -> int:
@@ -74,29 +123,37 @@ class ArmModel:
                 return fid
         raise ModelError(f'{self.path}: joint {joint_id} moves no body')
 
-    def _read_geometry(self) -> None:
-        """Link lengths from the joint placements; checks the geometry the IK assumes."""
-        q0 = np.zeros(6)
-        pin.forwardKinematics(self.model, self.data, q0)
-        pin.updateFramePlacements(self.model, self.data)
-        origins = np.array([self.data.oMi[j].translation for j in range(1, 7)])
+    def _read_geometry(self, source: str) -> None:
+        """Shoulder and reach (Eq. 23-24) from the joint placements; for the closed-form IK,
+        the link lengths and a check of the geometry it assumes."""
+        n = self.nq
+        q0 = np.zeros(n)
+        origins = self.joint_origins(q0)                  # joints 1..n and the hand point
         axes = self.joint_axes(q0)
-        hand = self.data.oMf[self.hand_frame].translation
+        # x_l2: joint 2's origin on the base axis; the reach: the chain's length beyond it
+        a1 = axes[0] / np.linalg.norm(axes[0])
+        self.shoulder = origins[0] + np.dot(origins[1] - origins[0], a1) * a1
+        self.reach = float(np.sum(np.linalg.norm(np.diff(origins[1:], axis=0), axis=1)))
+        self.link_lengths = np.linalg.norm(np.diff(np.vstack([np.zeros(3), origins]), axis=0),
+                                           axis=1)
+        if self.spec.ik != 'closed_form':
+            return
         expected = [(0, 0, 1), (0, 1, 0), (0, 1, 0), (0, 0, 1), (0, 1, 0), (0, 0, 1)]
-        if not np.allclose(np.abs(axes), np.abs(np.array(expected, float)), atol=1e-9):
-            raise ModelError(f'{self.path}: joint axes at zero pose are {axes.tolist()}, '
+        if n != 6 or not np.allclose(np.abs(axes), np.abs(np.array(expected, float)),
+                                     atol=1e-9):
+            raise ModelError(f'{source}: joint axes at zero pose are {axes.tolist()}, '
                              'the closed-form IK needs z, y, y, z, y, z (arm straight up)')
-        chain = np.vstack([origins, hand])
-        if not np.allclose(chain[:, :2], 0.0, atol=1e-9):
-            raise ModelError(f'{self.path}: joints and hand point must lie on the z axis '
+        if not np.allclose(origins[:, :2], 0.0, atol=1e-9):
+            raise ModelError(f'{source}: joints and hand point must lie on the z axis '
                              'at zero pose')
-        z = chain[:, 2]
-        self.shoulder = origins[1].copy()                 # x_l2 in Eq. 24
+        if not np.allclose(self.tool_down, TOOL_DOWN, atol=1e-6):
+            raise ModelError(f'{source}: the closed-form IK needs the home posture to hold the '
+                             'tool at Ry(pi)')
+        self.tool_down = TOOL_DOWN.copy()
+        z = origins[:, 2]
         self.upper_arm = z[2] - z[1]                      # l2
         self.forearm = z[4] - z[2]                        # l3 + l4 (joints 3, 4, 5 on one line)
         self.wrist_to_hand = z[6] - z[4]                  # l5 + l6
-        self.reach = z[6] - z[1]                          # sum l2..l6 (Eq. 23)
-        self.link_lengths = np.diff(np.concatenate([[0.0], z]))  # l0+... per joint step
 
     # --- kinematics and dynamics -----------------------------------------------------------
     def hand_position(self, q: np.ndarray) -> np.ndarray:
@@ -109,7 +166,7 @@ class ArmModel:
         return pin.updateFramePlacement(self.model, self.data, self.hand_frame).copy()
 
     def point_jacobian(self, q: np.ndarray, link_index: int, point: np.ndarray) -> np.ndarray:
-        """3x6 translational Jacobian of a world point rigidly attached to link k."""
+        """3xn translational Jacobian of a world point rigidly attached to link k."""
         q = np.asarray(q, float)
         pin.computeJointJacobians(self.model, self.data, q)
         jac = pin.getJointJacobian(self.model, self.data, link_index,
@@ -119,8 +176,8 @@ class ArmModel:
         return jac[:3] - pin.skew(r) @ jac[3:]
 
     def hand_jacobian(self, q: np.ndarray) -> np.ndarray:
-        """J_v: 3x6 translational Jacobian of the hand point (Eq. 9)."""
-        return self.point_jacobian(q, 6, self.hand_position(q))
+        """J_v: 3xn translational Jacobian of the hand point (Eq. 9)."""
+        return self.point_jacobian(q, self.nq, self.hand_position(q))
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """tau_g(theta): joint torque that holds the arm (and held object) still [N m]."""
@@ -132,39 +189,92 @@ class ArmModel:
                         np.asarray(qdd, float)).copy()
 
     def joint_origins(self, q: np.ndarray) -> np.ndarray:
-        """(7, 3): origins of joints 1..6 and the hand point, world frame [m]."""
+        """(n+1, 3): origins of joints 1..n and the hand point, world frame [m]."""
         pin.forwardKinematics(self.model, self.data, np.asarray(q, float))
-        pts = [self.data.oMi[j].translation.copy() for j in range(1, 7)]
+        pts = [self.data.oMi[j].translation.copy() for j in range(1, self.nq + 1)]
         pts.append(pin.updateFramePlacement(self.model, self.data, self.hand_frame).translation)
         return np.array(pts)
 
     def joint_axes(self, q: np.ndarray) -> np.ndarray:
-        """(6, 3): joint axes in the world frame."""
+        """(n, 3): joint axes in the world frame."""
         # the angular rows of the world-aligned joint Jacobian are the joint axes
         pin.computeJointJacobians(self.model, self.data, np.asarray(q, float))
-        jac = pin.getJointJacobian(self.model, self.data, 6,
+        jac = pin.getJointJacobian(self.model, self.data, self.nq,
                                    pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         return jac[3:].T.copy()
 
     def link_segments(self, q: np.ndarray) -> list[LinkSegment]:
-        """Each link as the segment from its joint to the next joint (link 6 to the hand)."""
+        """Each link as the segment from its joint to the next joint (the last to the hand)."""
         pts = self.joint_origins(q)
-        return [LinkSegment(k, self.link_names[k - 1], pts[k - 1], pts[k]) for k in range(1, 7)]
+        return [LinkSegment(k, self.link_names[k - 1], pts[k - 1], pts[k])
+                for k in range(1, self.nq + 1)]
 
     def tool_axis(self, q: np.ndarray) -> np.ndarray:
         return self.hand_pose(q).rotation[:, 2].copy()
 
-    # --- closed-form IK, tool pointing down --------------------------------------------------
+    # --- tool-down IK ----------------------------------------------------------------------
     def ik_tool_down(self, x: np.ndarray, q_ref: np.ndarray | None = None
                      ) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles putting the hand at ``x`` (..., 3) with the tool pointing down.
 
-        Branch: elbow up, front reach, joint 4 at 0; joints 1 and 6 unwrapped along the last
-        axis before ``...`` so a sampled path stays on one continuous branch, starting near
-        ``q_ref`` (the configuration the path is warm-started from).
-        Returns (q (..., 6), reach_excess (...)): reach_excess > 0 [m] where the point is out of
-        reach (q is then the arm stretched toward it) - the optimiser's G5 keeps paths inside.
+        A path along the axis before the last (``x.ndim >= 2``) stays on one continuous
+        branch, starting near ``q_ref`` (the configuration the path is warm-started from).
+        Returns (q (..., n), reach_excess (...)): reach_excess > 0 [m] where the point is out of
+        reach (q is then the closest the arm gets) - the optimiser's G5/G6 keep paths inside.
         """
+        if self.spec.ik == 'closed_form':
+            return self._ik_closed_form(x, q_ref)
+        return self._ik_numeric(x, q_ref)
+
+    def ik_from(self, x: np.ndarray, q_guess: np.ndarray, iterations: int = 8,
+                tolerance: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Numeric IK of points (..., 3) from per-point guesses (..., n): (q, excess).
+
+        The closed-form arm ignores the guesses. ``excess`` is the hand position error left
+        beyond IK_REACHED [m], negative (-0.1) where the point is reached.
+        """
+        if self.spec.ik == 'closed_form':
+            return self._ik_closed_form(x, None)
+        ik = self.numeric_ik
+        if tolerance is not None:
+            saved, ik.tolerance = ik.tolerance, tolerance
+        try:
+            res = ik.solve(x, q_guess, iterations)
+        finally:
+            if tolerance is not None:
+                ik.tolerance = saved
+        return res.q, _excess(res.position_error)
+
+    def _ik_numeric(self, x: np.ndarray, q_ref: np.ndarray | None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        x = np.asarray(x, float)
+        seed = self.home if q_ref is None else np.asarray(q_ref, float)
+        if x.ndim == 1:
+            res = self.numeric_ik.solve(x, seed, 60)
+            return res.q, _excess(res.position_error)
+        # continuation along the path: every ``stride``-th sample in turn from the one before
+        # (the first from the seed), then all samples at once from the joint-space
+        # interpolation of those
+        k = x.shape[-2]
+        stride = max(1, int(np.ceil(k / 12)))
+        anchors = list(range(0, k, stride))
+        if anchors[-1] != k - 1:
+            anchors.append(k - 1)
+        q_prev = np.broadcast_to(seed, x.shape[:-2] + (self.nq,))
+        q_anchor = []
+        for i in anchors:
+            res = self.numeric_ik.solve(x[..., i, :], q_prev, 30)
+            q_prev = res.q
+            q_anchor.append(res.q)
+        q_anchor = np.stack(q_anchor, axis=-2)                 # (..., A, n)
+        guess = _interp_rows(np.arange(k), np.array(anchors), q_anchor)
+        res = self.numeric_ik.solve(x, guess, 30)
+        return res.q, _excess(res.position_error)
+
+    def _ik_closed_form(self, x: np.ndarray, q_ref: np.ndarray | None
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """Branch: elbow up, front reach, joint 4 at 0; joints 1 and 6 unwrapped along the path
+        (reach_excess here is the distance beyond the fully stretched arm, negative inside)."""
         x = np.asarray(x, float)
         wc = x.copy()
         wc[..., 2] += self.wrist_to_hand                  # wrist centre (joint 5)
@@ -197,14 +307,26 @@ class ArmModel:
         return np.all((q >= self.lower + margin) & (q <= self.upper - margin), axis=-1)
 
 
-def _held_object_length(path: Path) -> float:
-    """Length along the tool axis of the held object's box (0 if the model holds none) [m]."""
+def _excess(position_error: np.ndarray) -> np.ndarray:
+    """Numeric IK's reach excess: the error left where not reached, -0.1 m where reached."""
+    return np.where(position_error > IK_REACHED, position_error, -0.1)
+
+
+def _interp_rows(t: np.ndarray, knots: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Piecewise-linear interpolation of (..., A, n) rows at knots to (..., len(t), n)."""
+    i = np.clip(np.searchsorted(knots, t, side='right') - 1, 0, len(knots) - 2)
+    w = ((t - knots[i]) / (knots[i + 1] - knots[i]))[:, None]
+    return values[..., i, :] * (1 - w) + values[..., i + 1, :] * w
+
+
+def _mjcf_held_object_length(path: Path, spec: ArmSpec) -> float:
+    """Length along the tool axis, beyond the hand point, of the held object's box in an MJCF
+    scene (0 if the model holds none) [m]."""
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
         raise ModelError(f'{path}: not valid XML: {exc}') from exc
     for geom in root.iter('geom'):
         if geom.get('name') == 'held_object_geom':
-            size = [float(v) for v in geom.get('size', '0 0 0').split()]
-            return 2.0 * size[-1]
+            return spec.held_center + 0.5 * spec.held_size[2]
     return 0.0

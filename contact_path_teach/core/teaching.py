@@ -129,7 +129,7 @@ class SessionResult:
     paths: list[np.ndarray]         # control points of every attempt, taught first
     total_sim_time_s: float
     wall_time_s: float
-    final_joint_path: np.ndarray    # (K, 6) of the last attempt as executed
+    final_joint_path: np.ndarray    # (K, n) of the last attempt as executed
     final_joint_times: np.ndarray   # (K,) [s] from the attempt's start
     max_tracking_error: float
     peak_contact_forces_n: list[float] = field(default_factory=list)
@@ -193,7 +193,7 @@ class TeachingSession:
             self.on_event('correction', {'attempt': attempts, 'correction': corr,
                                          'index': len(plan.corrections)})
             fol.return_to_start(traj, result)
-        q_path = result.q_log if result is not None else np.zeros((0, 6))
+        q_path = result.q_log if result is not None else np.zeros((0, fol.arm.nq))
         t_path = result.t_log if result is not None else np.zeros(0)
         return SessionResult(success, reason, list(plan.corrections), list(plan.contacts),
                              attempts, paths, fol.time, time.perf_counter() - t_wall, q_path,

@@ -22,8 +22,8 @@ class JointTrajectory:
     """Samples every ``dt`` seconds: joint angles [rad], velocities [rad/s], hand points [m]."""
 
     dt: float
-    q: np.ndarray                   # (K, 6)
-    qd: np.ndarray                  # (K, 6)
+    q: np.ndarray                   # (K, n)
+    qd: np.ndarray                  # (K, n)
     x: np.ndarray                   # (K, 3) hand reference
     s: np.ndarray                   # (K,) hand path length done [m]
 
@@ -60,7 +60,8 @@ def retime(q_samples: np.ndarray, x_samples: np.ndarray, speed: float, dt: float
     seg = np.maximum(seg, 0.05 * np.max(np.abs(np.diff(q_samples, axis=0)), axis=1))
     s_knots = np.concatenate([[0.0], np.cumsum(seg)])
     s = _speed_profile(float(s_knots[-1]), speed, dt, ramp)
-    q = np.column_stack([np.interp(s, s_knots, q_samples[:, j]) for j in range(6)])
+    q = np.column_stack([np.interp(s, s_knots, q_samples[:, j])
+                         for j in range(q_samples.shape[1])])
     x = np.column_stack([np.interp(s, s_knots, x_samples[:, j]) for j in range(3)])
     qd = np.gradient(q, dt, axis=0) if len(q) > 1 else np.zeros_like(q)
     return JointTrajectory(dt, q, qd, x, s)
@@ -84,7 +85,7 @@ def path_trajectory(arm: ArmModel, points: np.ndarray, speed: float, dt: float,
     ok = arm.within_limits(q_dense, limit_margin)
     if not np.all(ok):
         i = int(np.argmin(ok))
-        bad = [arm.joint_names[j] for j in range(6)
+        bad = [arm.joint_names[j] for j in range(arm.nq)
                if not arm.lower[j] + limit_margin <= q_dense[i, j] <= arm.upper[j] - limit_margin]
         raise UnreachableError(f'path point {dense[i].round(3).tolist()} needs {bad} beyond '
                                'their limits with the tool pointing down')

@@ -31,13 +31,14 @@ with joint torque sensing) so the arm stops pressing while it holds.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Callable
 
 import mujoco
 import numpy as np
 
+from contact_path_teach.arms import PER_JOINT_SIM, ArmSpec, load_arm
 from contact_path_teach.core.contact import (
     PART_ARM,
     PART_HAND,
@@ -49,6 +50,7 @@ from contact_path_teach.core.contact import (
 )
 from contact_path_teach.core.robot import ArmModel
 from contact_path_teach.core.trajectory import JointTrajectory, path_trajectory, retime
+from contact_path_teach.description import HELD_OBJECT, robot_description_urdf
 from contact_path_teach.scenarios import Scenario
 from contact_path_teach.sim.scene import OBSTACLE_PREFIX, write_scene
 
@@ -59,26 +61,59 @@ StepHook = Callable[[int, float, np.ndarray, np.ndarray, np.ndarray], bool]
 
 @dataclass
 class SimParams:
-    """Follower and sensor parameters. SI units: m, m/s, s, rad, N m."""
+    """Follower and sensor parameters. SI units: m, m/s, s, rad, N m.
+
+    The per-arm values (gains, thresholds, the measured impact figure) are None here and come
+    from the arm file's ``sim:`` section (config/arms/<arm>.yaml) through ``for_arm``; a
+    parameter file that sets them wins.
+    """
 
     hand_speed: float = 0.05              # following speed of the hand [m/s]
     return_speed: float = 0.10            # speed back to the start along the executed path [m/s]
     ramp_s: float = 0.5                   # speed ramp at both ends [s]
-    kp: tuple[float, ...] = (600.0, 600.0, 300.0, 60.0, 60.0, 15.0)   # [N m/rad]
-    kd: tuple[float, ...] = (40.0, 40.0, 20.0, 4.0, 4.0, 1.5)         # [N m s/rad]
+    kp: tuple[float, ...] | None = None   # joint PD, one per joint [N m/rad]
+    kd: tuple[float, ...] | None = None   # [N m s/rad]
     torque_source: str = 'joint_sensor'   # 'joint_sensor' | 'motor'
     estimator: str = 'inverse_dynamics'   # tau_c: 'inverse_dynamics' | 'gravity' (paper Eq. 1)
     angle_noise_rad: float = 0.0          # std of Gaussian noise on joint angles [rad]
     torque_noise_nm: float = 0.0          # std of Gaussian noise on joint torques [N m]
     noise_seed: int = 0
-    thresholds: tuple[float, ...] = (1.5, 1.5, 1.0, 0.5, 0.5, 0.3)    # |tau_c| to detect [N m]
+    thresholds: tuple[float, ...] | None = None   # |tau_c| to detect, one per joint [N m]
     debounce: int = 5                     # consecutive samples over threshold
     settle_s: float = 0.3                 # hold after a stop [s]
     goal_tolerance: float = 0.01          # hand within this of the goal is 'reached' [m]
     log_every: int = 10                   # executed path logged every n steps (100 Hz at 1 ms)
     force_limit_n: float = 65.0           # contact force the arm is held under [N] (module doc)
-    impact_force_per_speed: float = 1200.0   # worst impact force per approach speed [N s/m]
+    impact_force_per_speed: float | None = None   # worst impact force per approach speed [N s/m]
     backoff_m: float = 0.005              # retract along the path after a stop [m] (0: hold)
+
+    def for_arm(self, arm: ArmSpec, n_joints: int | None = None) -> 'SimParams':
+        """These parameters with the arm's values where they are None; checks the per-joint
+        ones have one value per joint. Raises ValueError naming the parameter."""
+        n = n_joints or arm.n_joints
+        known = {f.name for f in fields(self)}
+        unknown = sorted(set(arm.sim) - known)
+        if unknown:
+            raise ValueError(f'{arm.source}: unknown simulator parameter(s) {unknown}')
+        filled = {}
+        for name, value in arm.sim.items():
+            if getattr(self, name) is None:
+                filled[name] = tuple(float(v) for v in value) if name in PER_JOINT_SIM \
+                    else value
+        out = replace(self, **filled)
+        for name in PER_JOINT_SIM:
+            value = getattr(out, name)
+            if value is None:
+                raise ValueError(f'{name}: not set, and arm {arm.name} ({arm.source}) gives '
+                                 'none')
+            if len(value) != n:
+                raise ValueError(f'{name}: {len(value)} values for the {n} joints of arm '
+                                 f'{arm.name}')
+        if out.impact_force_per_speed is None:
+            raise ValueError(f'impact_force_per_speed: not set, and arm {arm.name} '
+                             f'({arm.source}) gives none')
+        out.validate()
+        return out
 
     def speed_cap(self) -> float:
         """Largest hand speed whose impact force stays under ``force_limit_n`` [m/s]."""
@@ -88,6 +123,8 @@ class SimParams:
         """Raises ValueError naming the first parameter out of its range."""
         for name in ('force_limit_n', 'impact_force_per_speed', 'hand_speed', 'return_speed'):
             value = getattr(self, name)
+            if value is None and name == 'impact_force_per_speed':
+                continue                  # the arm's (for_arm)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive finite number, got {value!r}')
         for name in ('angle_noise_rad', 'torque_noise_nm', 'backoff_m'):
@@ -101,7 +138,7 @@ class GroundTruthContact:
     """One MuJoCo contact between an arm geom and the scene."""
 
     link: str                             # MJCF body of the arm geom
-    link_index: int                       # k (held object: 6)
+    link_index: int                       # k (held object: the last joint's)
     part: str
     obstacle: str
     position: list[float]
@@ -118,7 +155,7 @@ class FollowResult:
     max_tracking_error: float             # largest hand error from the reference [m]
     peak_contact_force_n: float           # largest total normal force during the attempt [N]
     first_touch_s: float | None           # sim time of the first real contact
-    q_log: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 6)))
+    q_log: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
     t_log: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     ground_truth: list[GroundTruthContact] = field(default_factory=list)
     # the reference actually followed (the given one, or it retimed to the force limit's
@@ -133,15 +170,23 @@ class ArmSimulator:
     def __init__(self, scenario: Scenario, params: SimParams | None = None,
                  model_path: str | Path | None = None, scene_path: str | Path | None = None):
         self.scenario = scenario
-        self.params = params or SimParams()
-        self.params.validate()
+        self.spec = load_arm(scenario.arm)
+        self.params = (params or SimParams()).for_arm(self.spec)
         if self.params.torque_source not in ('joint_sensor', 'motor'):
             raise ValueError(f"torque_source must be 'joint_sensor' or 'motor', "
                              f'got {self.params.torque_source!r}')
         self.scene_path = write_scene(scenario, scene_path, model_path)
         self.model = mujoco.MjModel.from_xml_path(str(self.scene_path))
         self.data = mujoco.MjData(self.model)
-        self.arm = ArmModel(self.scene_path)           # same file: same kinematics and masses
+        if self.spec.is_urdf and model_path is None:
+            # the URDF the scene was imported from: same kinematics and masses
+            self.robot_description = robot_description_urdf(self.spec, scenario.holds_object)
+            self.arm = ArmModel.from_urdf(self.robot_description, self.spec,
+                                          f'{self.spec.urdf} ({scenario.name})')
+        else:
+            self.arm = ArmModel(self.scene_path, spec=self.spec)   # same file as MuJoCo
+            self.robot_description = self.scene_path.read_text()
+        self.n = self.arm.nq
         self.dt = float(self.model.opt.timestep)
         self.time = 0.0
         self.rng = np.random.default_rng(self.params.noise_seed)
@@ -153,11 +198,11 @@ class ArmSimulator:
         if self.params.torque_source == 'joint_sensor':
             # z of each 3-axis site torque sensor is the torque about the joint axis
             self.tau_adr = np.array([m.sensor_adr[m.sensor(f'joint_torque{j}').id] + 2
-                                     for j in range(1, 7)])
+                                     for j in range(1, self.n + 1)])
             self.tau_sign = 1.0    # checked: at rest it reads +tau_g (test_sim.py)
         else:
             self.tau_adr = np.array([m.sensor_adr[m.sensor(f'motor_torque{j}').id]
-                                     for j in range(1, 7)])
+                                     for j in range(1, self.n + 1)])
             self.tau_sign = 1.0
         self.ctrl_low = m.actuator_ctrlrange[:, 0].copy()
         self.ctrl_high = m.actuator_ctrlrange[:, 1].copy()
@@ -168,20 +213,29 @@ class ArmSimulator:
 
     # --- geometry bookkeeping ------------------------------------------------------------
     def _classify_geoms(self) -> list[tuple[str, int, str] | None]:
-        """Per geom: (link body, link index, part) for arm geoms, None for the scene."""
+        """Per geom: (link body, link index, part) for arm geoms, None for the scene.
+
+        The link index k is that of the joint moving the body (fixed bodies: their nearest
+        jointed ancestor); the part is the arm file's: held object, a hand link, else arm.
+        """
         m = self.model
         out: list[tuple[str, int, str] | None] = []
-        link_of_body = {m.body(name).id: k + 1 for k, name in enumerate(self.arm.link_names)}
+        joint_of_body = {int(m.jnt_bodyid[m.joint(name).id]): k + 1
+                         for k, name in enumerate(self.arm.joint_names)}
+        hand_links = set(self.spec.hand_links)
         for g in range(m.ngeom):
             body = int(m.geom_bodyid[g])
             name = m.body(body).name
-            if name == 'held_object':
-                out.append(('held_object', 6, PART_OBJECT))
-            elif body in link_of_body:
-                k = link_of_body[body]
-                out.append((name, k, PART_HAND if k >= 5 else PART_ARM))
-            else:
+            k, b = None, body
+            while b > 0 and k is None:
+                k = joint_of_body.get(b)
+                b = int(m.body_parentid[b])
+            if k is None or m.geom(g).name.startswith(OBSTACLE_PREFIX):
                 out.append(None)
+            elif name == HELD_OBJECT:
+                out.append((HELD_OBJECT, self.n, PART_OBJECT))
+            else:
+                out.append((name, k, PART_HAND if name in hand_links else PART_ARM))
         return out
 
     def ground_truth(self) -> list[GroundTruthContact]:
@@ -223,7 +277,7 @@ class ArmSimulator:
     def hold(self, q: np.ndarray, seconds: float, on_step: StepHook | None = None) -> float:
         """Holds ``q``; returns the peak total contact normal force meanwhile [N]."""
         steps = int(round(seconds / self.dt))
-        traj = JointTrajectory(self.dt, np.tile(q, (steps, 1)), np.zeros((steps, 6)),
+        traj = JointTrajectory(self.dt, np.tile(q, (steps, 1)), np.zeros((steps, self.n)),
                                np.zeros((steps, 3)), np.zeros(steps))
         return self.track(traj, None, on_step).peak_contact_force_n
 
@@ -244,7 +298,7 @@ class ArmSimulator:
         n = len(q_ref)
         noisy = p.angle_noise_rad > 0 or p.torque_noise_nm > 0
         log_every = max(1, p.log_every)
-        q_log = np.empty((n // log_every + 2, 6))
+        q_log = np.empty((n // log_every + 2, self.n))
         t_log = np.empty(n // log_every + 2)
         n_log = 0
         max_err = 0.0
@@ -263,7 +317,7 @@ class ArmSimulator:
             q = d.qpos[qadr]
             qd = d.qvel[vadr]
             if noisy:
-                q = q + self.rng.normal(0.0, p.angle_noise_rad, 6)
+                q = q + self.rng.normal(0.0, p.angle_noise_rad, self.n)
             g = arm.gravity(q)
             tau = kp * (q_ref[i] - q) + kd * (qd_ref[i] - qd) + g
             d.ctrl[:] = np.minimum(np.maximum(tau, lo), hi)
@@ -287,7 +341,7 @@ class ArmSimulator:
                 err = float(np.linalg.norm(d.site_xpos[self.hand_site] - x_ref[i]))
                 max_err = max(max_err, err)
             if noisy:   # drawn on every sample, watched or not: one noise stream per session
-                torque_noise = self.rng.normal(0.0, p.torque_noise_nm, 6)
+                torque_noise = self.rng.normal(0.0, p.torque_noise_nm, self.n)
             if detector is None and on_step is None:
                 continue
             tau_s = sign * d.sensordata[tau_adr]   # sensors of the state q was read at
@@ -313,7 +367,7 @@ class ArmSimulator:
 
     def _make_contact(self, q: np.ndarray, tau_c: np.ndarray, tau_s: np.ndarray) -> Contact:
         est = classify_contact(self.arm, q, tau_c, self.scenario.holds_object)
-        name = 'held_object' if est.part == PART_OBJECT \
+        name = HELD_OBJECT if est.part == PART_OBJECT \
             else self.arm.link_names[est.link_index - 1]
         contact = Contact(q.copy(), tau_c.copy(), tau_s.copy(), est.part, est.link_index, name,
                           est.position, est.force, self.time)

@@ -87,9 +87,16 @@ def test_missing_model_file_named(tmp_path):
         ArmModel(tmp_path / 'nowhere.xml')
 
 
-def test_model_without_hand_site(tmp_path):
+def test_model_not_the_arm_of_its_file(tmp_path):
     bad = tmp_path / 'bad.xml'
     bad.write_text('<mujoco><worldbody><body name="a"><joint name="j" axis="0 0 1"/>'
                    '<geom size="0.1" mass="1"/></body></worldbody></mujoco>')
-    with pytest.raises(ModelError, match='6-DOF'):
+    with pytest.raises(ModelError, match='has 6 joints, the model has nq=1'):
+        ArmModel(bad)
+
+
+def test_model_without_hand_site(tmp_path, arm_model_path):
+    bad = tmp_path / 'bad.xml'
+    bad.write_text(arm_model_path.read_text().replace('name="flange"', 'name="tip"'))
+    with pytest.raises(ModelError, match="no site or link named 'flange'"):
         ArmModel(bad)

@@ -5,6 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from contact_path_teach.arms import load_arm
 from contact_path_teach.core.contact import ContactDetector
 from contact_path_teach.core.errors import ScenarioError
 from contact_path_teach.core.trajectory import path_trajectory
@@ -24,7 +25,7 @@ def _first_follow(scenario, params):
     q0, _ = sim.arm.ik_tool_down(scenario.waypoints[0])
     sim.reset(q0)
     traj = path_trajectory(sim.arm, scenario.waypoints, params.hand_speed, sim.dt, q0)
-    detector = ContactDetector(params.thresholds, params.debounce)
+    detector = ContactDetector(sim.params.thresholds, params.debounce)
     return sim, traj, sim.follow(traj, detector)
 
 
@@ -75,7 +76,7 @@ def test_low_force_limit_keeps_the_peak_force_under_it():
 
 
 def test_default_limit_leaves_the_default_speed_alone():
-    params = SimParams()
+    params = SimParams().for_arm(load_arm('arm6'))
     assert params.speed_cap() >= params.hand_speed
 
 

@@ -1,0 +1,201 @@
+"""Batched kinematics of a serial arm of revolute joints, and tool-down IK for any such arm.
+
+The optimisers score thousands of path points per call (method.md Eq. 11-17: theta^q = IK(x^q)
+for every evaluation point of every candidate path), so FK, Jacobians and the IK iterations
+run on whole batches in numpy. Pinocchio stays the reference: ``SerialChain`` is built from a
+Pinocchio model and test/core/test_kinematics.py checks its FK and Jacobians against
+Pinocchio's (Pinocchio itself evaluates one configuration per call, which in a Python loop
+costs more than these vectorised sweeps).
+
+IK (``ToolDownIK``): damped least squares (Levenberg-Marquardt with a fixed damping) on the
+6-D task "hand point at x, tool frame at the fixed teaching orientation", joints clipped to
+their limits after every step. For an arm with more than 6 joints the remaining freedom is
+resolved deterministically: every step also pulls the joints toward a nominal posture in the
+null space of the task (``null_gain``). A point that cannot be reached (out of reach, or only
+beyond a joint limit) converges to the nearest configuration the limits allow; its remaining
+hand-position error is returned as the ``excess`` [m] (> 0), which the planner's G5/G6 treat as
+out of the workspace and the follower refuses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from contact_path_teach.core.errors import ModelError
+
+__all__ = ['SerialChain', 'ToolDownIK', 'IKResult']
+
+
+class SerialChain:
+    """FK and geometric Jacobians of the joints 1..n of a Pinocchio model, batched in numpy.
+
+    Every joint must be a 1-DOF revolute joint (RX, RY, RZ or revolute-unaligned); ``tip`` is
+    a Pinocchio frame on the last joint (the hand point).
+    """
+
+    def __init__(self, model: pin.Model, tip_frame: int) -> None:
+        self.n = model.njoints - 1
+        if model.nq != self.n or model.nv != self.n:
+            raise ModelError(f'expected {self.n} revolute joints of one coordinate each, the '
+                             f'model has nq={model.nq}, nv={model.nv} (continuous joints?)')
+        rot, trans, axes = [], [], []
+        for j in range(1, model.njoints):
+            joint = model.joints[j]
+            short = joint.shortname()
+            if short in ('JointModelRX', 'JointModelRY', 'JointModelRZ'):
+                axis = np.eye(3)['XYZ'.index(short[-1])]
+            elif short == 'JointModelRevoluteUnaligned':
+                axis = np.asarray(joint.extract().axis, float).ravel()
+            else:
+                raise ModelError(f'joint {model.names[j]!r} is {short}: only revolute joints '
+                                 'are supported')
+            if model.parents[j] != j - 1:
+                raise ModelError(f'joint {model.names[j]!r} is not a child of the joint '
+                                 'before it: not a serial chain')
+            placement = model.jointPlacements[j]
+            rot.append(placement.rotation.copy())
+            trans.append(placement.translation.copy())
+            axes.append(axis / np.linalg.norm(axis))
+        frame = model.frames[tip_frame]
+        if frame.parentJoint != self.n:
+            raise ModelError(f'hand frame {frame.name!r} is not on the last joint')
+        self.rot = np.array(rot)                  # (n, 3, 3) placement in the parent joint
+        self.trans = np.array(trans)              # (n, 3)
+        self.axes = np.array(axes)                # (n, 3) joint axis in its own frame
+        self.tip_rot = frame.placement.rotation.copy()
+        self.tip_trans = frame.placement.translation.copy()
+        # Rodrigues: R_placement Rot(axis, q) = R_p (I + s K + (1 - c) K^2), K = [axis]x,
+        # = (R_p + R_p K^2) - c R_p K^2 + s R_p K with constant matrices per joint
+        skew = np.array([pin.skew(a) for a in self.axes])
+        self._b = self.rot @ skew
+        self._c = self.rot @ skew @ skew
+        self._ac = self.rot + self._c
+
+    def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """World poses for (..., n) joint angles.
+
+        Returns (joint origins (..., n, 3), joint axes in the world (..., n, 3),
+        hand position (..., 3), hand rotation (..., 3, 3)).
+        """
+        q = np.asarray(q, float)
+        shape = q.shape[:-1]
+        flat = q.reshape(-1, self.n)
+        m = flat.shape[0]
+        # each rotation's rows stacked: r is (3m, 3), so a product with a constant matrix is
+        # one BLAS call instead of m small ones; cos, sin repeated per row to match
+        c = np.repeat(np.cos(flat), 3, axis=0)
+        s = np.repeat(np.sin(flat), 3, axis=0)
+        r = np.tile(np.eye(3), (m, 1))
+        p = np.zeros((m, 3))
+        origins = np.empty((m, self.n, 3))
+        axes = np.empty((m, self.n, 3))
+        for j in range(self.n):
+            p = p + (r @ self.trans[j]).reshape(m, 3)
+            r = (r @ self._ac[j]) - c[:, j, None] * (r @ self._c[j]) \
+                + s[:, j, None] * (r @ self._b[j])
+            origins[:, j] = p
+            axes[:, j] = (r @ self.axes[j]).reshape(m, 3)
+        hand = p + (r @ self.tip_trans).reshape(m, 3)
+        rot = (r @ self.tip_rot).reshape(m, 3, 3)
+        return (origins.reshape(shape + (self.n, 3)), axes.reshape(shape + (self.n, 3)),
+                hand.reshape(shape + (3,)), rot.reshape(shape + (3, 3)))
+
+    def jacobian(self, origins: np.ndarray, axes: np.ndarray, point: np.ndarray) -> np.ndarray:
+        """(..., 6, n) geometric Jacobian (linear rows first) of a point on the last link."""
+        d = point[..., None, :] - origins                             # (..., n, 3)
+        jac = np.empty(axes.shape[:-2] + (6, axes.shape[-2]))
+        jac[..., 0, :] = axes[..., 1] * d[..., 2] - axes[..., 2] * d[..., 1]   # axis x d
+        jac[..., 1, :] = axes[..., 2] * d[..., 0] - axes[..., 0] * d[..., 2]
+        jac[..., 2, :] = axes[..., 0] * d[..., 1] - axes[..., 1] * d[..., 0]
+        jac[..., 3:, :] = np.swapaxes(axes, -1, -2)
+        return jac
+
+
+@dataclass
+class IKResult:
+    q: np.ndarray                  # (..., n) [rad]
+    position_error: np.ndarray     # (...,) hand position error left [m]
+    rotation_error: np.ndarray     # (...,) tool orientation error left [rad]
+    iterations: int
+
+
+class ToolDownIK:
+    """Damped least squares IK for the hand at x with the tool at rotation ``rotation``.
+
+    ``orientation_length`` [m] weighs orientation against position (an orientation error of
+    1 rad counts as that many metres); ``damping`` is the DLS lambda [m]; ``max_step`` [rad]
+    bounds one step of any joint; ``null_gain`` scales the pull toward ``nominal`` (only for
+    more than 6 joints, in the null space of the task).
+    """
+
+    def __init__(self, chain: SerialChain, rotation: np.ndarray, lower: np.ndarray,
+                 upper: np.ndarray, nominal: np.ndarray, orientation_length: float = 0.1,
+                 damping: float = 0.02, max_step: float = 0.4, null_gain: float = 0.8,
+                 tolerance: float = 1e-5) -> None:
+        self.chain = chain
+        self.rotation = np.asarray(rotation, float)
+        self.lower = np.asarray(lower, float)
+        self.upper = np.asarray(upper, float)
+        self.nominal = np.asarray(nominal, float)
+        self.w = float(orientation_length)
+        self.damping = float(damping)
+        self.max_step = float(max_step)
+        self.null_gain = float(null_gain) if chain.n > 6 else 0.0
+        self.tolerance = float(tolerance)
+
+    def errors(self, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple]:
+        """Task error (..., 6): position [m] and weighted orientation [m], and the FK."""
+        fk = self.chain.forward(q)
+        _, _, hand, rot = fk
+        e_pos = x - hand
+        # 0.5 sum_i r_i x r_d,i (columns): sin(angle) * axis of rot -> rotation, zero iff
+        # rot == rotation (for angles < 90 deg)
+        e_rot = 0.5 * np.cross(rot, self.rotation, axisa=-2, axisb=-2).sum(axis=-2)
+        return np.concatenate([e_pos, self.w * e_rot], axis=-1), e_rot, fk
+
+    def solve(self, x: np.ndarray, q0: np.ndarray, iterations: int = 30) -> IKResult:
+        """IK for hand points (..., 3) from initial guesses (..., n) (broadcast)."""
+        x = np.asarray(x, float)
+        shape = np.broadcast_shapes(x.shape[:-1], np.shape(q0)[:-1])
+        q = np.array(np.broadcast_to(q0, shape + (self.chain.n,)), float)
+        x = np.broadcast_to(x, shape + (3,))
+        flat_q = q.reshape(-1, self.chain.n)
+        flat_x = x.reshape(-1, 3)
+        active = np.arange(flat_q.shape[0])
+        lam2 = np.eye(6) * self.damping ** 2
+        it = 0
+        for it in range(1, iterations + 1):
+            qa, xa = flat_q[active], flat_x[active]
+            err, _, (origins, axes, hand, _) = self.errors(qa, xa)
+            jac = self.chain.jacobian(origins, axes, hand)
+            jac[:, 3:] *= self.w
+            jt = np.swapaxes(jac, -1, -2)
+            done = np.einsum('bi,bi->b', err, err) < self.tolerance ** 2
+            null = None
+            if self.null_gain:
+                # (I - J^+ J) pull: the exact projector (J^+ undamped) leaves the task alone;
+                # converged also needs the pull spent, so the joints are a function of x alone
+                pull = self.null_gain * (self.nominal - qa)
+                exact = jac @ jt + np.eye(6) * 1e-10
+                null = pull - (jt @ np.linalg.solve(exact, jac @ pull[..., None]))[..., 0]
+                done &= np.max(np.abs(null), axis=-1) < self.null_gain * self.tolerance * 10
+            if done.all():
+                break
+            keep = ~done
+            active, qa, err, jac, jt = active[keep], qa[keep], err[keep], jac[keep], jt[keep]
+            # dq = J^T (J J^T + lambda^2 I)^-1 e   (damped least squares)
+            gram = jac @ jt + lam2
+            dq = (jt @ np.linalg.solve(gram, err[..., None]))[..., 0]
+            if null is not None:
+                dq = dq + null[keep]
+            biggest = np.max(np.abs(dq), axis=-1, keepdims=True)
+            dq = dq * np.minimum(1.0, self.max_step / np.maximum(biggest, 1e-12))
+            flat_q[active] = np.clip(qa + dq, self.lower, self.upper)
+        err, e_rot, (_, _, hand, _) = self.errors(flat_q, flat_x)
+        pos_err = np.linalg.norm(flat_x - hand, axis=-1)
+        rot_err = np.arcsin(np.clip(np.linalg.norm(e_rot, axis=-1), 0.0, 1.0))
+        return IKResult(flat_q.reshape(shape + (self.chain.n,)), pos_err.reshape(shape),
+                        rot_err.reshape(shape), it)
