@@ -70,7 +70,7 @@ def free_motion(scenario: Scenario, params: SimParams, seconds: float) -> dict:
     backward = retime(forward.q[::-1], forward.x[::-1], params.hand_speed, sim.dt,
                       params.ramp_s)
     sim.reset(q0)
-    residual = ContactTorque(sim.arm, params.estimator)
+    residual = ContactTorque(sim.arm, params.estimator, params.torque_source)
     detector = ContactDetector(params.thresholds, params.debounce)
     thresholds = np.asarray(params.thresholds)
     stats = {'samples': 0, 'false_contacts': 0, 'touches': 0, 'max_ratio': 0.0}

@@ -7,6 +7,7 @@ contact_detector:
   ros__parameters:
     use_sim_time: true
     params_file: ''             # teaching.yaml giving the defaults; '' = the package's
+    arm: ''                     # config/arms/<arm>.yaml; '' = robot_description's robot
     heartbeat_every: 10         # contact_detector/heartbeat every n samples [samples]
     require_follow_state: true  # detect only while follow_state is FOLLOWING
     frame_id: world

@@ -4,6 +4,7 @@ planner:
   ros__parameters:
     use_sim_time: true
     params_file: ''           # teaching.yaml giving defaults of unset cost parameters
+    arm: ''                   # config/arms/<arm>.yaml; '' = robot_description's robot
     method: joint             # joint (g1 in joint space for arm contacts) | hand
     # optimizer: default = the core's DEFAULT_OPTIMIZER; or e.g. nelder-mead-paper
     alpha: [1.0, 15.0, 10.0, 5.0, 1.0]   # weights of G1..G5

@@ -2,6 +2,7 @@
 teach:
   ros__parameters:
     use_sim_time: true
+    arm: ''                   # config/arms/<arm>.yaml; '' = robot_description's robot
     min_separation: 0.001     # consecutive waypoints closer than this repeat a point [m]
     check_path: true          # also check the spline through the waypoints is reachable
     frame_id: world

@@ -24,7 +24,7 @@ import pinocchio as pin
 from contact_path_teach.arms import ArmSpec
 from contact_path_teach.core.errors import ModelError
 
-__all__ = ['HELD_OBJECT', 'mujoco_urdf', 'robot_description_urdf', 'robot_name',
+__all__ = ['HELD_OBJECT', 'description_kind', 'mujoco_urdf', 'robot_description_urdf',
            'urdf_from_mjcf']
 
 HELD_OBJECT = 'held_object'        # link / body / frame name of the held object everywhere
@@ -133,16 +133,16 @@ def mujoco_urdf(spec: ArmSpec, urdf_text: str) -> str:
     return re.sub(r'filename="([^"]+)"', resolve, text)
 
 
-def robot_name(text: str) -> str:
-    """The robot (URDF) or model (MJCF) name of a description text."""
+def description_kind(text: str) -> tuple[str, str]:
+    """('urdf' or 'mjcf', the robot or model name) of a robot description text."""
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise ModelError(f'robot_description is not valid XML: {exc}') from exc
     if root.tag == 'robot':
-        return root.get('name', '')
+        return 'urdf', root.get('name', '')
     if root.tag == 'mujoco':
-        return root.get('model', '')
+        return 'mjcf', root.get('model', '')
     raise ModelError(f'robot_description is neither URDF nor MJCF (root <{root.tag}>)')
 
 

@@ -23,9 +23,8 @@ import numpy as np  # noqa: E402
 from contact_path_teach.core.contact import Contact  # noqa: E402
 from contact_path_teach.core.costs import CostParams, g1_contact, make_cost_contact  # noqa: E402
 from contact_path_teach.core.path import sample_spline  # noqa: E402
-from contact_path_teach.core.robot import ArmModel  # noqa: E402
 from contact_path_teach.scenarios import load_scenario, parse_scenario  # noqa: E402
-from contact_path_teach.sim.scene import write_scene  # noqa: E402
+from contact_path_teach.sim.scene import scenario_arm  # noqa: E402
 
 __all__ = ['plot_experiment', 'plot_report']
 
@@ -47,8 +46,8 @@ def _scenario(report: dict[str, Any]):
     try:
         return load_scenario(report['scenario_file'])
     except Exception:  # noqa: BLE001 - rebuild from what the report holds
-        return parse_scenario({'name': report['scenario'], 'holds_object':
-                               report.get('holds_object', False),
+        return parse_scenario({'name': report['scenario'], 'arm': report.get('arm', 'arm6'),
+                               'holds_object': report.get('holds_object', False),
                                'waypoints': report['taught_waypoints'],
                                'obstacles': [{k: v for k, v in o.items()}
                                              for o in report.get('obstacles', [])]})
@@ -118,7 +117,7 @@ def plot_paths(report: dict[str, Any], out: Path) -> list[Path]:
 
 def _cost_contacts(report: dict[str, Any]):
     scenario = _scenario(report)
-    arm = ArmModel(write_scene(scenario))
+    arm = scenario_arm(scenario)
     params = CostParams.from_mapping({k: v for k, v in report['cost_parameters'].items()},
                                      'report')
     contacts = [Contact.from_dict(c) for c in report['contacts']]

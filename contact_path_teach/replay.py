@@ -21,6 +21,7 @@ from contact_path_teach.bag import read_bag
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.teaching import CorrectionPlanner
+from contact_path_teach.description import description_kind
 from contact_path_teach.nodes.common import (
     arm_from_description,
     event_to_contact,
@@ -95,15 +96,19 @@ def replay_bag(bag: str | Path, params: str | Path | None = None, method: str | 
         diffs.append(float(np.max(np.linalg.norm(mine - recorded, axis=1))) * 1e3
                      if mine.shape == recorded.shape else float('inf'))
     truth = [__import__('json').loads(m.data) for m in by_topic.get('sim/ground_truth', [])]
+    # the obstacles (pictures only): the simulator's scene, or an MJCF robot_description
+    scene = by_topic['sim/scene'][-1].data if by_topic.get('sim/scene') else description
+    kind, scene_name = description_kind(scene)
     statuses = by_topic.get('session_status', [])
     success = bool(statuses and statuses[-1].success)
     report = {
-        'scenario': ET.fromstring(description).get('model', 'session'),
+        'scenario': scene_name if kind == 'mjcf' else 'session',
         'scenario_file': '', 'method': planner.method, 'optimizer': planner.optimizer,
         'success': success, 'corrections': len(corrected), 'holds_object':
         arm.held_object_length > 0, 'taught_waypoints': taught.tolist(),
         'control_points_per_attempt': [x.tolist() for x in published],
-        'obstacles': _obstacles_from_mjcf(description), 'cost_parameters': cost.to_dict(),
+        'obstacles': _obstacles_from_mjcf(scene) if kind == 'mjcf' else [],
+        'cost_parameters': cost.to_dict(),
         'contacts': [dict(c.to_dict(), **_truth_fields(truth, i))
                      for i, c in enumerate(contacts)],
     }

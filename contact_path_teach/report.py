@@ -69,6 +69,7 @@ def build_report(*, scenario: Scenario, method: str, optimizer: str, success: bo
         'max_tracking_error_m': max_tracking_error_m,
         'peak_contact_force_n': max(peak_contact_forces_n, default=0.0),
         'detection_delay_ms': list(detection_delays_ms),
+        'arm': scenario.arm,
         'holds_object': scenario.holds_object,
         'obstacles': [o.to_dict() for o in scenario.obstacles],
         'cost_parameters': cost_params.to_dict(),

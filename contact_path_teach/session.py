@@ -41,6 +41,7 @@ import numpy as np
 import yaml
 
 from contact_path_teach import share_path
+from contact_path_teach.arms import load_arm
 from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER
@@ -430,6 +431,7 @@ def _session_report(scenario: Scenario, method: str, optimizer: str, params_file
                     extra: dict[str, Any]) -> dict[str, Any]:
     """report.build_report from planner_state.json and sim_state.json."""
     cost_params, sim_params = load_params(params_file)
+    sim_params = sim_params.for_arm(load_arm(scenario.arm))
     plan = _read_json(out_dir / 'state' / 'planner_state.json') or {}
     sim = _read_json(out_dir / 'state' / 'sim_state.json') or {}
     attempts = sim.get('attempts', [])
@@ -563,6 +565,10 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
     scenario = load_scenario(scenario_path)          # ScenarioError before starting anything
     params_path = Path(params_file).resolve() if params_file else None
     cost_params, sim_params = load_params(params_path)
+    try:
+        sim_params = sim_params.for_arm(load_arm(scenario.arm))
+    except ValueError as exc:
+        raise SessionError(f'{params_path or "config/teaching.yaml"}: {exc}') from None
     out = Path(out_dir or time.strftime('session_%Y%m%d_%H%M%S')).resolve()
     if (out / 'bag').exists():
         if not (out / 'report.json').is_file():
@@ -585,10 +591,12 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
                        'real_time_factor': float(real_time_factor), 'session_dir': state_dir,
                        'use_sim_time': False},
         'contact_detector': {'thresholds': [float(v) for v in sim_params.thresholds],
-                             'debounce': int(sim_params.debounce), 'use_sim_time': True},
+                             'debounce': int(sim_params.debounce),
+                             'torque_source': sim_params.torque_source,
+                             'arm': scenario.arm, 'use_sim_time': True},
         'planner': {'method': method, 'optimizer': optimizer, 'session_dir': state_dir,
-                    'use_sim_time': True, **cost_params.to_dict()},
-        'teach': {'use_sim_time': True},
+                    'arm': scenario.arm, 'use_sim_time': True, **cost_params.to_dict()},
+        'teach': {'arm': scenario.arm, 'use_sim_time': True},
     }
     if lockstep is None:
         lockstep = sim_params.angle_noise_rad > 0 or sim_params.torque_noise_nm > 0

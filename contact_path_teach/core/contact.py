@@ -29,6 +29,7 @@ import numpy as np
 from contact_path_teach.core.robot import ArmModel
 
 __all__ = ['Contact', 'ContactDetector', 'ContactEstimate', 'ContactTorque', 'ESTIMATORS',
+           'TORQUE_SOURCES',
            'PART_ARM', 'PART_HAND', 'PART_OBJECT', 'classify_contact', 'hand_force']
 
 PART_HAND = 'hand'
@@ -90,6 +91,7 @@ class Contact:
 
 
 ESTIMATORS = ('inverse_dynamics', 'gravity')
+TORQUE_SOURCES = ('joint_sensor', 'motor')
 
 
 class ContactTorque:
@@ -101,13 +103,22 @@ class ContactTorque:
       acceleration taken from successive velocity samples. At an impact the arm decelerates
       hard, and the quasi-static estimate then carries M ddtheta (measured in
       test/sim/test_sim.py): this removes it, and with it false torques on the wrist joints.
+
+    ``torque_source``: what tau_s is. A joint torque sensor (``joint_sensor``) reads the links'
+    side of the joint; the motor torque (``motor``, e.g. from currents) also accelerates the
+    rotor, so its inverse dynamics adds the rotor inertia times ddtheta.
     """
 
-    def __init__(self, arm: ArmModel, estimator: str = 'inverse_dynamics') -> None:
+    def __init__(self, arm: ArmModel, estimator: str = 'inverse_dynamics',
+                 torque_source: str = 'joint_sensor') -> None:
         if estimator not in ESTIMATORS:
             raise ValueError(f'estimator must be one of {ESTIMATORS}, got {estimator!r}')
+        if torque_source not in TORQUE_SOURCES:
+            raise ValueError(f'torque_source must be one of {TORQUE_SOURCES}, got '
+                             f'{torque_source!r}')
         self.arm = arm
         self.estimator = estimator
+        self.rotor = arm.rotor_inertia if torque_source == 'motor' else None
         self.reset()
 
     def reset(self) -> None:
@@ -123,7 +134,10 @@ class ContactTorque:
         else:
             qdd = (qd - self._qd) / (t - self._t)
         self._t, self._qd = t, np.array(qd, float)
-        return tau_s - self.arm.inverse_dynamics(q, qd, qdd)
+        tau = self.arm.inverse_dynamics(q, qd, qdd)
+        if self.rotor is not None:
+            tau = tau + self.rotor * qdd
+        return tau_s - tau
 
 
 class ContactDetector:

@@ -106,6 +106,12 @@ class ArmModel:
         self.upper = model.upperPositionLimit.copy()
         self.effort_limit = model.effortLimit.copy()
         self.held_object_length = held_object_length
+        # rotor inertia (MuJoCo's armature) is motor side: a joint torque sensor does not see
+        # it, the motor torque does (ContactTorque adds it there). Pinocchio's MJCF parser
+        # reads it into the model, where rnea would add it: kept apart, the model is links only
+        armature = model.armature.copy()
+        self.rotor_inertia = armature if np.any(armature) else np.full(n, spec.armature)
+        model.armature[:] = 0.0
         self.home = np.array(spec.home, float)
         self.chain = SerialChain(model, self.hand_frame)
         self.tool_down = self.hand_pose(self.home).rotation.copy()

@@ -21,6 +21,7 @@ from typing import Any, Callable, Sequence
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose, PoseArray
 import numpy as np
+import pinocchio as pin
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 import rclpy
 from rclpy.exceptions import ParameterException
@@ -28,9 +29,11 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from contact_path_teach.arms import find_arm_for_robot, load_arm
 from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.robot import ArmModel
+from contact_path_teach.description import description_kind
 
 __all__ = ['CONTACT_HISTORY_DEPTH', 'FRAME_ID', 'TOOL_DOWN_QUATERNION', 'Allowed',
            'JointStateReader', 'MessageError', 'ParameterRangeError', 'arm_from_description',
@@ -38,13 +41,13 @@ __all__ = ['CONTACT_HISTORY_DEPTH', 'FRAME_ID', 'TOOL_DOWN_QUATERNION', 'Allowed
            'check_parameter', 'contact_to_event',
            'declare', 'event_to_contact', 'float_array', 'flush_publishers', 'latched_qos',
            'ns_to_stamp', 'points_to_pose_array', 'pose_array_to_points', 'reliable_qos',
-           'run_node', 'serve_endpoints', 'stamp_to_ns', 'to_plain', 'waypoints_from_pose_array',
-           'write_json']
+           'run_node', 'serve_endpoints', 'stamp_to_ns', 'to_plain', 'tool_quaternion',
+           'waypoints_from_pose_array', 'write_json']
 
 FRAME_ID = 'world'
 # contact_events are latched this deep, so a planner restarted mid-session gets them all
 CONTACT_HISTORY_DEPTH = 100     # [messages]
-# Tool pointing down, Ry(pi) (core.robot.TOOL_DOWN): x, y, z, w
+# Tool pointing down, Ry(pi) (core.robot.TOOL_DOWN): x, y, z, w; other arms: tool_quaternion
 TOOL_DOWN_QUATERNION = (0.0, 1.0, 0.0, 0.0)
 
 
@@ -169,13 +172,16 @@ def float_array(values: np.ndarray | Sequence[float]) -> array.array:
 
 
 def points_to_pose_array(points: np.ndarray, frame_id: str = FRAME_ID,
-                         stamp: Time | None = None) -> PoseArray:
-    """Control points (N, 3) [m] as poses with the tool pointing down."""
+                         stamp: Time | None = None,
+                         orientation: tuple[float, float, float, float] = TOOL_DOWN_QUATERNION
+                         ) -> PoseArray:
+    """Control points (N, 3) [m] as poses with the tool pointing down (``orientation``: the
+    arm's tool-down quaternion x, y, z, w; tool_quaternion)."""
     msg = PoseArray()
     msg.header.frame_id = frame_id
     if stamp is not None:
         msg.header.stamp = stamp
-    qx, qy, qz, qw = TOOL_DOWN_QUATERNION
+    qx, qy, qz, qw = orientation
     for p in np.asarray(points, float):
         pose = Pose()
         pose.position.x, pose.position.y, pose.position.z = (float(v) for v in p)
@@ -273,27 +279,42 @@ class JointStateReader:
         return theta, dtheta, tau_s
 
 
-def arm_from_description(text: str) -> ArmModel:
-    """ArmModel from MJCF text (the ``robot_description`` the sim_bridge publishes)."""
+def arm_from_description(text: str, arm: str = '') -> ArmModel:
+    """ArmModel from ``robot_description`` text: URDF (what the sim_bridge publishes, and a real
+    arm's driver) or MJCF (bags of earlier sessions). ``arm``: the arm file
+    (config/arms/<arm>.yaml) with what the description does not say; '' = the one whose robot
+    name the description carries."""
     if not text.lstrip().startswith('<'):
-        raise ContactPathTeachError('robot_description is not XML (expected the MJCF scene)')
+        raise ContactPathTeachError('robot_description is not XML (expected URDF or MJCF)')
+    kind, name = description_kind(text)
+    spec = load_arm(arm) if arm else find_arm_for_robot(name)
+    if kind == 'urdf':
+        return ArmModel.from_urdf(text, spec, f'robot_description ({name})')
     handle = tempfile.NamedTemporaryFile('w', suffix='_robot_description.xml', delete=False)
     try:
         with handle:
             handle.write(text)
-        return ArmModel(handle.name)
+        return ArmModel(handle.name, spec=spec)
     finally:
         os.unlink(handle.name)
 
 
-def arm_from_description_message(node: Any, msg: Any) -> ArmModel | None:
+def arm_from_description_message(node: Any, msg: Any, arm: str = '') -> ArmModel | None:
     """ArmModel from a ``robot_description`` String message; None, with the reason logged on
     ``node``, if the message cannot be used (the node keeps running and waits for the next)."""
     try:
-        return arm_from_description(msg.data)
+        return arm_from_description(msg.data, arm)
     except ContactPathTeachError as exc:
         node.get_logger().error(f'cannot use robot_description: {exc}')
         return None
+
+
+def tool_quaternion(arm: ArmModel | None) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of the arm's tool-down orientation (the reference arm's without one)."""
+    if arm is None:
+        return TOOL_DOWN_QUATERNION
+    q = pin.Quaternion(arm.tool_down)
+    return (float(q.x), float(q.y), float(q.z), float(q.w))
 
 
 # --- contacts ----------------------------------------------------------------------------------

@@ -35,6 +35,7 @@ from std_msgs.msg import String
 from contact_path_teach.core.contact import (
     ESTIMATORS,
     PART_OBJECT,
+    TORQUE_SOURCES,
     Contact,
     ContactDetector,
     ContactTorque,
@@ -57,6 +58,7 @@ from contact_path_teach.nodes.common import (
     stamp_to_ns,
 )
 from contact_path_teach.runner import load_params
+from contact_path_teach.sim.arm_sim import SimParams
 
 __all__ = ['ContactDetectorNode', 'main']
 
@@ -67,14 +69,23 @@ class ContactDetectorNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('contact_detector', **kwargs)
         params_file = declare(self, 'params_file', '',
-                              'teaching.yaml whose sim: thresholds and debounce are the '
-                              'defaults of the two parameters below; empty = the package '
-                              "config/teaching.yaml (the in-process detector's values)")
+                              'teaching.yaml whose sim: values are the defaults of the '
+                              'parameters below; empty = the package config/teaching.yaml '
+                              "(the in-process detector's values)")
         sim = load_params(params_file or None)[1]
-        thresholds = declare(self, 'thresholds', [float(v) for v in sim.thresholds],
-                             '|tau_c| per joint (joint1..joint6) above which a sample counts '
-                             'as touching [N m]', allowed=Allowed(low=0.0, low_open=True,
-                                                                  length=6))
+        self.arm_name = declare(self, 'arm', '',
+                                'arm file (config/arms/<arm>.yaml, or a path) with what '
+                                'robot_description does not say; empty = the one named after '
+                                "robot_description's robot [-]")
+        self.thresholds_param = declare(
+            self, 'thresholds', [float(v) for v in (sim.thresholds or ())] or [0.0],
+            '|tau_c| per joint above which a sample counts as touching [N m]; [0.0] = the '
+            "arm file's (measured on that arm)", allowed=Allowed(low=0.0))
+        torque_source = declare(self, 'torque_source', str(sim.torque_source),
+                                f'what joint_states effort holds, one of {list(TORQUE_SOURCES)}:'
+                                ' a joint torque sensor (link side) or the motor torque '
+                                '(inverse dynamics then adds the rotor inertia) [-]',
+                                allowed=Allowed(choices=TORQUE_SOURCES))
         debounce = declare(self, 'debounce', int(sim.debounce),
                            'consecutive samples over a threshold that confirm a contact '
                            '[samples]', allowed=Allowed(low=1, high=1000))
@@ -91,8 +102,10 @@ class ContactDetectorNode(Node):
                                   'attempt [bool]; false: always, re-arming when |tau_c| is '
                                   'under the thresholds again')
         self.frame_id = declare(self, 'frame_id', FRAME_ID, 'frame of contact estimates [-]')
-        self.detector = ContactDetector(np.asarray(thresholds, float), debounce)
+        self.debounce = debounce
+        self.detector: ContactDetector | None = None       # thresholds need the arm
         self.estimator = estimator
+        self.torque_source = torque_source
         self.residual: ContactTorque | None = None
         self.arm = None
         self.holds_object = False
@@ -122,8 +135,8 @@ class ContactDetectorNode(Node):
         self.create_subscription(JointState, 'joint_states', self._on_joint_state,
                                  reliable_qos(1000))
         serve_endpoints(self)
-        self.get_logger().info(f'thresholds {thresholds} N m, debounce {debounce} samples, '
-                               f'estimator {estimator}; waiting for robot_description')
+        self.get_logger().info(f'debounce {debounce} samples, estimator {estimator}, torque '
+                               f'source {torque_source}; waiting for robot_description')
 
     def _warn_once(self, key: str, text: str) -> None:
         if key not in self._warned:
@@ -132,15 +145,29 @@ class ContactDetectorNode(Node):
 
     # --- inputs --------------------------------------------------------------------------
     def _on_description(self, msg: String) -> None:
-        arm = arm_from_description_message(self, msg)
+        arm = arm_from_description_message(self, msg, self.arm_name)
         if arm is None:
             return
+        thresholds = np.asarray(self.thresholds_param, float)
+        if np.all(thresholds == 0):
+            try:
+                thresholds = np.asarray(SimParams().for_arm(arm.spec, arm.nq).thresholds)
+            except ValueError as exc:
+                self.get_logger().error(f'cannot use robot_description: {exc}')
+                return
+        if thresholds.shape != (arm.nq,) or np.any(thresholds <= 0):
+            self.get_logger().error(f'cannot use robot_description: parameter thresholds has '
+                                    f'{thresholds.size} value(s) for the {arm.nq} joints of '
+                                    f'{arm.spec.name}, all > 0 needed')
+            return
         self.arm = arm
-        self.residual = ContactTorque(arm, self.estimator)
+        self.detector = ContactDetector(thresholds, self.debounce)
+        self.residual = ContactTorque(arm, self.estimator, self.torque_source)
         self.holds_object = arm.held_object_length > 0
         self.reader = JointStateReader(arm.joint_names)
-        self.get_logger().info(f'arm model: joints {arm.joint_names}, holds object: '
-                               f'{self.holds_object}')
+        self.get_logger().info(f'arm model {arm.spec.name}: joints {arm.joint_names}, holds '
+                               f'object: {self.holds_object}; thresholds '
+                               f'{thresholds.tolist()} N m')
 
     def _on_follow_state(self, msg: FollowState) -> None:
         if not self.use_follow:
@@ -158,7 +185,8 @@ class ContactDetectorNode(Node):
         self._armed_from = stamp_to_ns(msg.header.stamp)
         self._armed = True
         self._fired = False
-        self.detector.reset()
+        if self.detector is not None:
+            self.detector.reset()
         if self.residual is not None:
             self.residual.reset()
         replay = [s for s in self._buffer if s[0] > self._armed_from]

@@ -44,7 +44,6 @@ from contact_path_teach.core.trajectory import path_trajectory
 from contact_path_teach.nodes.common import (
     CONTACT_HISTORY_DEPTH,
     FRAME_ID,
-    TOOL_DOWN_QUATERNION,
     Allowed,
     arm_from_description_message,
     declare,
@@ -57,6 +56,7 @@ from contact_path_teach.nodes.common import (
     serve_endpoints,
     stamp_to_ns,
     to_plain,
+    tool_quaternion,
     write_json,
 )
 from contact_path_teach.runner import load_params
@@ -111,6 +111,10 @@ class PlannerNode(Node):
             value = declare(self, name, default, COST_DESCRIPTIONS.get(
                 name, f'cost parameter {name} (core/costs.py CostParams; SI units)'))
             cost[name] = value
+        self.arm_name = declare(self, 'arm', '',
+                                'arm file (config/arms/<arm>.yaml, or a path) with what '
+                                'robot_description does not say; empty = the one named after '
+                                "robot_description's robot [-]")
         self.frame_id = declare(self, 'frame_id', FRAME_ID, 'frame of the path [-]')
         session_dir = declare(self, 'session_dir', '',
                               'folder for planner_state.json (taught path, contacts, '
@@ -163,7 +167,7 @@ class PlannerNode(Node):
 
     # --- inputs --------------------------------------------------------------------------
     def _on_description(self, msg: String) -> None:
-        arm = arm_from_description_message(self, msg)
+        arm = arm_from_description_message(self, msg, self.arm_name)
         if arm is None:
             return
         self.arm = arm
@@ -304,12 +308,13 @@ class PlannerNode(Node):
     def _publish_path(self) -> None:
         stamp = ns_to_stamp(self._points_stamp_ns)
         points = self.plan.points
-        self.points_pub.publish(points_to_pose_array(points, self.frame_id, stamp))
+        orientation = tool_quaternion(self.arm)
+        self.points_pub.publish(points_to_pose_array(points, self.frame_id, stamp, orientation))
         samples = sample_spline(points, 101)
         path = PathMsg()
         path.header.frame_id = self.frame_id
         path.header.stamp = stamp
-        qx, qy, qz, qw = TOOL_DOWN_QUATERNION
+        qx, qy, qz, qw = orientation
         for p in samples:
             pose = PoseStamped()
             pose.header = path.header

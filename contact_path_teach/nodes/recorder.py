@@ -53,6 +53,7 @@ SESSION_TOPICS: dict[str, tuple[str, str]] = {
     'teach_pendant/pending': ('geometry_msgs/msg/PoseArray', 'transient_local'),
     'teach/rejections': ('std_msgs/msg/String', 'reliable'),
     'sim/ground_truth': ('std_msgs/msg/String', 'reliable'),
+    'sim/scene': ('std_msgs/msg/String', 'transient_local'),
 }
 
 

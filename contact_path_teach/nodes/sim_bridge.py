@@ -4,7 +4,8 @@ Follows the ``control_points`` it is given, stops on a ``contact_events`` messag
 the start along the executed path and follows again when new points arrive (method.md
 section 6 on the arm's side). Publishes what a real arm's driver would (``joint_states`` with
 effort = measured joint torque, ``follow_state``) plus what only a simulator can
-(``/clock``, ``robot_description`` = the scene MJCF, ``sim/ground_truth``).
+(``/clock``, ``robot_description`` = the arm's URDF, ``sim/ground_truth`` and ``sim/scene``,
+the compiled MJCF scene with the obstacles, for reports and pictures only).
 
 Threads: the simulator runs in a worker thread; the executor spins in the main thread. The
 worker's per-sample hook publishes and checks a stop flag the contact callback sets.
@@ -133,6 +134,8 @@ class SimBridge(Node):
         # latched: a node (re)started mid-session learns what the arm is doing now
         self.state_pub = self.create_publisher(FollowState, 'follow_state', latched_qos(500))
         self.truth_pub = self.create_publisher(String, 'sim/ground_truth', reliable_qos(10))
+        # the compiled scene (arm + obstacles, MJCF): for pictures and replays only
+        self.scene_pub = self.create_publisher(String, 'sim/scene', latched_qos())
         # subscriptions
         self.create_subscription(PoseArray, 'control_points', self._on_points, latched_qos())
         self.create_subscription(ContactEvent, 'contact_events', self._on_contact,
@@ -151,7 +154,8 @@ class SimBridge(Node):
         self._stop_msg: ContactEvent | None = None
         self._contact_ack_ns: int | None = None  # stamp of a contact the heartbeat announced
         self._shutdown = threading.Event()
-        self._never = ContactDetector(np.full(6, np.inf))   # computes tracking error, never fires
+        # computes tracking error, never fires
+        self._never = ContactDetector(np.full(self.sim.arm.nq, np.inf))
 
         # session bookkeeping (worker thread)
         self._offset_ns = 0                    # stamps = offset + sim time (monotonic /clock)
@@ -169,11 +173,13 @@ class SimBridge(Node):
         self._js_msg = JointState()
         self._js_msg.name = self.joint_names
         self._published = {'joint_states': 0, '/clock': 0, 'follow_state': 0,
-                           'sim/ground_truth': 0, 'robot_description': 0}
+                           'sim/ground_truth': 0, 'robot_description': 0, 'sim/scene': 0}
 
         serve_endpoints(self)
-        self.desc_pub.publish(String(data=self.sim.scene_path.read_text()))
+        self.desc_pub.publish(String(data=self.sim.robot_description))
         self._published['robot_description'] += 1
+        self.scene_pub.publish(String(data=self.sim.scene_path.read_text()))
+        self._published['sim/scene'] += 1
         self._worker = threading.Thread(target=self._run, name='sim', daemon=True)
         self._worker.start()
         self.get_logger().info(

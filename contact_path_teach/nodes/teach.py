@@ -37,6 +37,7 @@ from contact_path_teach.nodes.common import (
     reliable_qos,
     run_node,
     serve_endpoints,
+    tool_quaternion,
     waypoints_from_pose_array,
 )
 
@@ -56,6 +57,10 @@ class TeachNode(Node):
                                   'reachable with the tool down [bool]')
         self.frame_id = declare(self, 'frame_id', FRAME_ID,
                                 'frame waypoints must be given in (empty frame_id accepted) [-]')
+        self.arm_name = declare(self, 'arm', '',
+                                'arm file (config/arms/<arm>.yaml, or a path) with what '
+                                'robot_description does not say; empty = the one named after '
+                                "robot_description's robot [-]")
         self.arm = None
         self._queued: tuple[np.ndarray, str] | None = None   # waiting for robot_description
         self._pending: list[np.ndarray] = []
@@ -109,7 +114,8 @@ class TeachNode(Node):
         except WaypointError as exc:
             return self._reject(f'{source}: {exc}')
         stamp = self.get_clock().now().to_msg()
-        self.taught_pub.publish(points_to_pose_array(pts, self.frame_id, stamp))
+        self.taught_pub.publish(points_to_pose_array(pts, self.frame_id, stamp,
+                                                   tool_quaternion(self.arm)))
         self.accepted += 1
         text = f'taught path of {len(pts)} points from {source}'
         self.get_logger().info(f'{text}: {np.round(pts, 3).tolist()}')
@@ -123,11 +129,11 @@ class TeachNode(Node):
 
     # --- inputs --------------------------------------------------------------------------
     def _on_description(self, msg: String) -> None:
-        arm = arm_from_description_message(self, msg)
+        arm = arm_from_description_message(self, msg, self.arm_name)
         if arm is None:
             return
         self.arm = arm
-        self.get_logger().info('arm model received')
+        self.get_logger().info(f'arm model received: {arm.spec.name}')
         if self._queued is not None:
             (points, frame), self._queued = self._queued, None
             self._teach(points, frame, 'teach_pendant/waypoints')

@@ -185,7 +185,11 @@ class ArmSimulator:
                                           f'{self.spec.urdf} ({scenario.name})')
         else:
             self.arm = ArmModel(self.scene_path, spec=self.spec)   # same file as MuJoCo
-            self.robot_description = self.scene_path.read_text()
+            # for ROS consumers the arm's URDF (the same arm), else the scene itself
+            self.robot_description = (
+                robot_description_urdf(self.spec, scenario.holds_object)
+                if self.spec.urdf is not None and model_path is None
+                else self.scene_path.read_text())
         self.n = self.arm.nq
         self.dt = float(self.model.opt.timestep)
         self.time = 0.0
@@ -309,7 +313,7 @@ class ArmSimulator:
         track_hand = detector is not None
         if detector is not None:
             detector.reset()
-        residual = ContactTorque(arm, p.estimator)
+        residual = ContactTorque(arm, p.estimator, p.torque_source)
         if not (np.isfinite(q_ref[:n]).all() and np.isfinite(qd_ref[:n]).all()):
             # MuJoCo would only warn (MUJOCO_LOG.TXT) and integrate garbage
             raise ValueError('reference trajectory has non-finite joint angles or speeds')

@@ -21,10 +21,12 @@ import numpy as np
 
 from contact_path_teach.arms import ArmSpec, load_arm
 from contact_path_teach.core.errors import ModelError
+from contact_path_teach.core.robot import ArmModel
 from contact_path_teach.description import HELD_OBJECT, mujoco_urdf, robot_description_urdf
 from contact_path_teach.scenarios import Scenario
 
-__all__ = ['DEFAULT_MODEL', 'OBSTACLE_PREFIX', 'build_scene_xml', 'scene_spec', 'write_scene']
+__all__ = ['DEFAULT_MODEL', 'OBSTACLE_PREFIX', 'build_scene_xml', 'scenario_arm', 'scene_spec',
+           'write_scene']
 
 DEFAULT_MODEL = 'models/arm6.xml'
 OBSTACLE_PREFIX = 'obstacle/'
@@ -162,6 +164,16 @@ def build_scene_xml(scenario: Scenario, model_path: str | Path | None = None) ->
     spec = scene_spec(scenario, model_path)
     spec.compile()
     return spec.to_xml()
+
+
+def scenario_arm(scenario: Scenario) -> ArmModel:
+    """The planner's model of the scenario's arm (with the held object if it holds one), as
+    ArmSimulator builds it, without a simulator."""
+    spec = load_arm(scenario.arm)
+    if spec.is_urdf:
+        return ArmModel.from_urdf(robot_description_urdf(spec, scenario.holds_object), spec,
+                                  f'{spec.urdf} ({scenario.name})')
+    return ArmModel(write_scene(scenario), spec=spec)
 
 
 def write_scene(scenario: Scenario, out: str | Path | None = None,
