@@ -16,13 +16,17 @@ import sys
 import time
 from typing import Any
 
+from contact_path_teach.arms import DEFAULT_ARM, load_arm
 from contact_path_teach.core.costs import METHODS
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS
 from contact_path_teach.report import write_report
-from contact_path_teach.scenarios import builtin_scenarios, load_scenario
+from contact_path_teach.scenarios import builtin_scenarios, load_scenario, load_scenario_for
 
 __all__ = ['main']
+
+ARM_HELP = ("arm file of config/arms/ (arm6, ur5, panda) or a path; default: the scenario's "
+            'arm: (arm6 if it names none)')
 
 PAPER = {'success': {'joint': 0.8, 'hand': 0.5},
          'example': {'joint': {'corrections': 2, 'ms': 1448, 'total_s': 137.4},
@@ -58,7 +62,7 @@ def _summary(report: dict[str, Any]) -> str:
 def cmd_run(args: argparse.Namespace) -> int:
     from contact_path_teach.runner import load_params, run_session
     from contact_path_teach.sim.scene import write_scene
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario_for(args.scenario, args.arm)
     cost, sim = load_params(args.params)
     if args.viewer:
         from contact_path_teach.render import viewer_available
@@ -75,8 +79,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.export_scene:
         write_scene(scenario, args.export_scene)
         print(f'scene written to {args.export_scene}')
-    print(f'teaching {scenario.name}: {len(scenario.waypoints)} waypoints, '
-          f'{len(scenario.obstacles)} obstacle(s) unknown to the planner', flush=True)
+    print(f'teaching {scenario.name} on arm {scenario.arm}: {len(scenario.waypoints)} '
+          f'waypoints, {len(scenario.obstacles)} obstacle(s) unknown to the planner', flush=True)
     report, _ = run_session(scenario, args.method, args.optimizer, cost, sim,
                             on_event=_print_event, scene_path=scene_file,
                             viewer=args.viewer)
@@ -96,9 +100,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def _experiment_job(path: str, method: str, optimizer: str, params: str | None,
-                    out: str) -> dict[str, Any]:
+                    out: str, arm: str | None = None) -> dict[str, Any]:
     from contact_path_teach.runner import load_params, run_session
-    scenario = load_scenario(path)
+    scenario = load_scenario_for(path, arm)
     cost, sim = load_params(params)
     report, _ = run_session(scenario, method, optimizer, cost, sim)
     write_report(report, Path(out) / 'runs' / f'{scenario.name}_{method}_{optimizer}.json')
@@ -114,14 +118,16 @@ def _progress(done: int, total: int, label: str, t0: float) -> None:
 
 
 def run_experiment(scenarios: list[Path], methods: list[str], optimizers: list[str],
-                   out: Path, params: str | None = None, workers: int = 2) -> dict[str, Any]:
-    """Every scenario x method x optimiser; summary.json, runs.csv, one report per run."""
+                   out: Path, params: str | None = None, workers: int = 2,
+                   arm: str | None = None) -> dict[str, Any]:
+    """Every scenario x method x optimiser (on ``arm``, else each scenario's own);
+    summary.json, runs.csv, one report per run."""
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(str(s), m, o) for o in optimizers for m in methods for s in scenarios]
     reports: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(_experiment_job, s, m, o, params, str(out)): (s, m, o)
+        futures = {pool.submit(_experiment_job, s, m, o, params, str(out), arm): (s, m, o)
                    for s, m, o in jobs}
         for i, fut in enumerate(as_completed(futures), 1):
             s, m, o = futures[fut]
@@ -207,14 +213,17 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     if args.scenarios:
         scenarios = sorted(Path(args.scenarios).glob('*.yaml'))
     else:
-        scenarios = builtin_scenarios()
+        scenarios = builtin_scenarios(args.arm)
     if not scenarios:
-        raise ContactPathTeachError(f'no scenario files found in {args.scenarios or "built-ins"}')
+        raise ContactPathTeachError(f'no scenario files found in {args.scenarios or "built-ins"}'
+                                    + (f' of arm {args.arm}' if args.arm else ''))
+    if args.arm:
+        load_arm(args.arm)                    # an unknown arm fails before anything runs
     for s in scenarios:
         load_scenario(s)                      # fail early, naming the bad file
     summary = run_experiment(scenarios, args.method or list(METHODS),
                              args.optimizer or [DEFAULT_OPTIMIZER], Path(args.out),
-                             args.params, args.workers)
+                             args.params, args.workers, args.arm)
     text = format_tables(summary)
     (Path(args.out) / 'tables.md').write_text(text + '\n')
     print(text)
@@ -268,15 +277,18 @@ def cmd_generate(args: argparse.Namespace) -> int:
     from contact_path_teach.generate import write_scenarios
     t0 = time.perf_counter()
     paths = write_scenarios(args.seed, args.count, args.out,
-                            progress=lambda i, n, name: _progress(i, n, name, t0))
+                            progress=lambda i, n, name: _progress(i, n, name, t0),
+                            arm=args.arm or DEFAULT_ARM)
     sys.stderr.write('\n')
-    print(f'{len(paths)} scenarios (seed {args.seed}) written to {args.out}')
+    print(f'{len(paths)} scenarios (seed {args.seed}, arm {args.arm or DEFAULT_ARM}) written to '
+          f'{args.out}')
     return 0
 
 
 def cmd_session(args: argparse.Namespace) -> int:
     from contact_path_teach.session import RESPAWN, run_ros_session
     report = run_ros_session(args.scenario, method=args.method, optimizer=args.optimizer,
+                             arm=args.arm,
                              out_dir=args.out, params_file=args.params,
                              real_time_factor=args.real_time_factor, timeout_s=args.timeout,
                              lockstep=True if args.lockstep else None,
@@ -297,6 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument('--method', choices=METHODS, default='joint')
     run.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=DEFAULT_OPTIMIZER)
     run.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    run.add_argument('--arm', help=ARM_HELP)
     run.add_argument('--report', help='write the JSON report here')
     run.add_argument('--export-scene', help='write the compiled MuJoCo scene (MJCF) here')
     run.add_argument('--no-plots', action='store_true', help='no pictures beside the report')
@@ -310,6 +323,7 @@ def build_parser() -> argparse.ArgumentParser:
     ses.add_argument('--method', choices=METHODS, default='joint')
     ses.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=DEFAULT_OPTIMIZER)
     ses.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    ses.add_argument('--arm', help=ARM_HELP)
     ses.add_argument('--out', default='out/session')
     ses.add_argument('--real-time-factor', type=float, default=0.0,
                      help='sim seconds per wall second; 0 = as fast as the detector keeps up')
@@ -344,6 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument('--seed', type=int, default=1)
     gen.add_argument('--count', type=int, default=60)
     gen.add_argument('--out', default='out/generated')
+    gen.add_argument('--arm', help='arm the scenarios are for (config/arms/); default arm6')
     gen.set_defaults(func=cmd_generate)
     exp = sub.add_parser('experiment', help="every pattern x method; the paper's tables")
     exp.add_argument('--out', default='out/experiment')
@@ -351,6 +366,8 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument('--method', action='append', choices=METHODS)
     exp.add_argument('--optimizer', action='append', choices=sorted(OPTIMIZERS))
     exp.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    exp.add_argument('--arm', help='run on this arm (config/arms/); without --scenarios: its '
+                     'built-in patterns (default arm6: config/scenarios/pattern*.yaml)')
     exp.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))
     exp.add_argument('--no-plots', action='store_true')
     exp.set_defaults(func=cmd_experiment)

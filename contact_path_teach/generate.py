@@ -10,7 +10,9 @@ is accepted only when
   reachable and keeps ``CLEARANCE`` from the obstacle all along: proof that it is solvable.
 
 Candidates are drawn from a generator seeded by (seed, index), so any seed gives the same files
-on every machine; a rejected candidate is redrawn (bounded tries).
+on every machine; a rejected candidate is redrawn (bounded tries). Any arm (``arm``): the
+workspace the paths are drawn in and the parts the obstacles are aimed at come from its arm file
+(config/arms/<arm>.yaml ``workspace``, ``parts``).
 """
 
 from __future__ import annotations
@@ -20,8 +22,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from contact_path_teach.arms import DEFAULT_ARM, ArmSpec, load_arm
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.path import sample_spline
+from contact_path_teach.description import HELD_OBJECT
 from contact_path_teach.scenarios import Scenario, parse_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator
 from contact_path_teach.sim.sweep import sweep_path
@@ -29,49 +33,67 @@ from contact_path_teach.sim.sweep import sweep_path
 __all__ = ['CLEARANCE', 'KINDS', 'generate_scenario', 'write_scenarios']
 
 KINDS = ('hand', 'object', 'upper_arm', 'forearm')
-FIRST_PARTS = {'hand': {'link6'}, 'object': {'held_object'}, 'upper_arm': {'link2'},
-               'forearm': {'link3', 'link4'}}
-EXPECT = {'hand': {'part': 'hand'}, 'object': {'part': 'object'},
-          'upper_arm': {'part': 'arm', 'link': 'link2'},
-          'forearm': {'part': 'arm', 'link': 'link4'}}
 CLEARANCE = 0.015      # witness path and start/goal keep this far from the obstacle [m]
 MAX_TRIES = 400
 
 
-def _cyl(rng: np.random.Generator, azimuth: float) -> np.ndarray:
-    r = rng.uniform(0.35, 0.6)
-    return np.array([r * np.cos(azimuth), r * np.sin(azimuth), rng.uniform(0.15, 0.4)])
+def first_parts(sim: ArmSimulator, kind: str) -> set[str]:
+    """The bodies a scenario of ``kind`` must touch first: the links of the arm file's part,
+    the held object, or (hand) the bodies the last joint moves."""
+    if kind == 'object':
+        return {HELD_OBJECT}
+    if kind == 'hand':
+        return {info[0] for info in sim._geom_info if info is not None and
+                info[1] == sim.n and info[0] != HELD_OBJECT}
+    return set(sim.spec.part(kind).links)
 
 
-def _candidate(rng: np.random.Generator, kind: str, name: str) -> dict:
-    a0 = rng.uniform(-0.9, 0.9)
+def expectation(spec: ArmSpec, kind: str, link_names: list[str]) -> dict:
+    """The scenario's ``expect``: the part (and for arm parts the link) decided first."""
+    if kind in ('hand', 'object'):
+        return {'part': kind}
+    return {'part': 'arm', 'link': link_names[spec.part(kind).joints - 1]}
+
+
+def _cyl(rng: np.random.Generator, azimuth: float, spec: ArmSpec) -> np.ndarray:
+    r = rng.uniform(*spec.workspace['radius'])
+    return np.array([r * np.cos(azimuth), r * np.sin(azimuth),
+                     rng.uniform(*spec.workspace['height'])])
+
+
+def _candidate(rng: np.random.Generator, kind: str, name: str, spec: ArmSpec) -> dict:
+    a0 = rng.uniform(*spec.workspace['azimuth'])
     # the upper arm sweeps a small circle: start and goal need a wider arc to be clear of it
     span = rng.uniform(1.3, 2.0) if kind == 'upper_arm' else rng.uniform(0.5, 1.0)
     a1 = a0 + rng.choice([-1, 1]) * span
-    start, goal = _cyl(rng, a0), _cyl(rng, a1)
+    start, goal = _cyl(rng, a0, spec), _cyl(rng, a1, spec)
     via = 0.5 * (start + goal) + rng.normal(0.0, 0.02, 3)
     r_mid = np.hypot(via[0], via[1])
     if r_mid < 0.3:                                    # keep the chord away from the base
         via[:2] *= 0.3 / r_mid
     holds = kind == 'object' or (kind in ('upper_arm', 'forearm') and rng.random() < 0.3)
-    return {'name': name, 'holds_object': bool(holds),
-            'waypoints': [start.tolist(), via.tolist(), goal.tolist()]}
+    out = {'name': name, 'holds_object': bool(holds),
+           'waypoints': [start.tolist(), via.tolist(), goal.tolist()]}
+    if spec.name != DEFAULT_ARM:
+        out = {'name': name, 'arm': spec.name, **{k: v for k, v in out.items() if k != 'name'}}
+    return out
 
 
 def _obstacle_at(sim: ArmSimulator, points: np.ndarray, kind: str,
                  rng: np.random.Generator) -> dict:
     x = sample_spline(points, 101)[int(rng.uniform(40, 60))]
     q, _ = sim.arm.ik_tool_down(x)
-    joints = sim.arm.joint_origins(q)
+    joints = sim.arm.joint_origins(q)                   # joints 1..n and the hand point
     tool = sim.arm.tool_axis(q)
+    hand = joints[sim.n]
     if kind == 'hand':
-        target = joints[6] - 0.025 * tool                   # the flange
+        target = hand - 0.025 * tool                        # the flange
     elif kind == 'object':
-        target = joints[6] + 0.06 * tool                    # the held box's centre
-    elif kind == 'upper_arm':
-        target = joints[1] + rng.uniform(0.6, 0.95) * (joints[2] - joints[1])
+        target = hand + sim.spec.held_center * tool         # the held box's centre
     else:
-        target = joints[3] + rng.uniform(0.2, 0.8) * (joints[4] - joints[3])
+        a, b = sim.spec.part(kind).target
+        span = (0.6, 0.95) if kind == 'upper_arm' else (0.2, 0.8)
+        target = joints[a - 1] + rng.uniform(*span) * (joints[b - 1] - joints[a - 1])
     size = rng.uniform(0.04, 0.08, 3) * (0.7 if kind == 'upper_arm' else 1.0)
     if rng.random() < 0.5:
         return {'name': 'obstacle', 'type': 'box', 'position': target.tolist(),
@@ -93,13 +115,17 @@ def _witnesses(points: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]
     return [points[1:-1] + rng.uniform(0.12, 0.25) * directions[i] for i in order]
 
 
-def generate_scenario(seed: int, index: int) -> Scenario:
-    """Scenario ``index`` of ``seed``: valid and solvable (see the module docstring)."""
+def generate_scenario(seed: int, index: int, arm: str = DEFAULT_ARM) -> Scenario:
+    """Scenario ``index`` of ``seed`` for ``arm``: valid and solvable (see the module
+    docstring)."""
     rng = np.random.default_rng([int(seed), int(index)])
+    spec = load_arm(arm)
     kind = KINDS[index % len(KINDS)]
-    name = f'gen_s{seed}_{index:03d}_{kind}'
+    prefix = '' if spec.name == DEFAULT_ARM else f'{spec.name}_'
+    name = f'{prefix}gen_s{seed}_{index:03d}_{kind}'
+    parts: set[str] | None = None
     for _ in range(MAX_TRIES):
-        data = _candidate(rng, kind, name)
+        data = _candidate(rng, kind, name, spec)
         bare = parse_scenario(data, name)
         pts = bare.waypoints
         q, excess = ArmSimulator(bare).arm.ik_tool_down(pts)
@@ -112,7 +138,9 @@ def generate_scenario(seed: int, index: int) -> Scenario:
         data['obstacles'] = [_obstacle_at(sim, pts, kind, rng)]
         if data['obstacles'][0]['position'][2] - 0.05 < 0.0:
             continue
-        data['expect'] = dict(EXPECT[kind])
+        if parts is None:
+            parts = first_parts(sim, kind)
+        data['expect'] = expectation(spec, kind, sim.arm.link_names)
         data['description'] = (f'generated (seed {seed}, #{index}): the {kind.replace("_", " ")}'
                                ' meets an obstacle on the taught path')
         scenario = parse_scenario(data, name)
@@ -123,7 +151,7 @@ def generate_scenario(seed: int, index: int) -> Scenario:
             continue
         taught = sweep_path(sim, pts)
         if taught.first_hit is None or taught.first_hit < 20 or \
-                {p[0] for p in taught.first_parts} - FIRST_PARTS[kind]:
+                {p[0] for p in taught.first_parts} - parts:
             continue
         for witness in _witnesses(pts, rng):
             if sweep_path(sim, np.vstack([pts[:1], witness, pts[-1:]]), margin=CLEARANCE).free:
@@ -133,13 +161,14 @@ def generate_scenario(seed: int, index: int) -> Scenario:
                                 f'{MAX_TRIES} tries')
 
 
-def write_scenarios(seed: int, count: int, out: str | Path, progress=None) -> list[Path]:
-    """Writes ``count`` scenarios of ``seed`` as YAML files into ``out``."""
+def write_scenarios(seed: int, count: int, out: str | Path, progress=None,
+                    arm: str = DEFAULT_ARM) -> list[Path]:
+    """Writes ``count`` scenarios of ``seed`` for ``arm`` as YAML files into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for i in range(count):
-        scenario = generate_scenario(seed, i)
+        scenario = generate_scenario(seed, i, arm)
         path = out / f'{scenario.name}.yaml'
         with open(path, 'w') as f:
             f.write(f'# {scenario.description}\n')

@@ -10,6 +10,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from contact_path_teach.arms import ArmSpec, load_arm
 from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.scenarios import Scenario
@@ -75,27 +76,35 @@ def build_report(*, scenario: Scenario, method: str, optimizer: str, success: bo
         'cost_parameters': cost_params.to_dict(),
         'sim_parameters': asdict(sim_params) if sim_params is not None else None,
         'scene_file': scene_file,
-        'part_agreement': contact_agreement(contacts),
+        'part_agreement': contact_agreement(contacts, load_arm(scenario.arm)),
     }
     if extra:
         report.update(extra)
     return _plain(report)
 
 
-def contact_agreement(contacts: Sequence[Contact]) -> dict[str, int]:
-    """Decided part and link against the simulator's ground truth."""
+def contact_agreement(contacts: Sequence[Contact], arm: ArmSpec | None = None
+                      ) -> dict[str, int]:
+    """Decided part and link against the simulator's ground truth.
+
+    An arm contact's link counts as right when the touched body belongs to the part class
+    decided (the arm file's parts: on the reference arm links 3 and 4 are one class, the
+    forearm line; core/contact.py explains why).
+    """
+    arm = arm or load_arm()
     checked = [c for c in contacts if c.true_link is not None]
     part = sum(c.part == c.true_part for c in checked)
-    link = sum(c.part == c.true_part and (c.part != 'arm' or _link_class(c.link_index)
-                                          == _link_class(c.true_link_index))
+    link = sum(c.part == c.true_part and (c.part != 'arm' or c.link_index
+                                          == _link_class(arm, c.true_link, c.true_link_index))
                for c in checked)
     return {'contacts': len(contacts), 'with_ground_truth': len(checked),
             'part_agrees': int(part), 'part_and_link_agree': int(link)}
 
 
-def _link_class(k: int | None) -> int | None:
-    """Links 3 and 4 are one class, the forearm line (core/contact.py explains why)."""
-    return 4 if k in (3, 4) else k
+def _link_class(arm: ArmSpec, link: str | None, k: int | None) -> int | None:
+    """The class (cost joints k) of a touched body: its part's, else its own joint index."""
+    part = arm.part_of_link(link) if link else None
+    return part.joints if part is not None else k
 
 
 def write_report(report: dict[str, Any], path: str | Path) -> Path:

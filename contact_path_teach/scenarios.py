@@ -37,7 +37,8 @@ from contact_path_teach import share_path
 from contact_path_teach.core.errors import ScenarioError, WaypointError
 from contact_path_teach.core.path import validate_waypoints
 
-__all__ = ['Obstacle', 'Scenario', 'builtin_scenarios', 'load_scenario', 'parse_scenario']
+__all__ = ['Obstacle', 'Scenario', 'builtin_scenarios', 'load_scenario', 'load_scenario_for',
+           'parse_scenario']
 
 OBSTACLE_SIZES = {'box': 3, 'cylinder': 2, 'sphere': 1}
 TOP_FIELDS = {'name', 'description', 'arm', 'holds_object', 'waypoints', 'obstacles', 'expect',
@@ -198,6 +199,18 @@ def load_scenario(path: str | Path) -> Scenario:
     return parse_scenario(data, str(path))
 
 
-def builtin_scenarios() -> list[Path]:
-    """The ten built-in patterns, config/scenarios/pattern01.yaml .. pattern10.yaml."""
-    return sorted(share_path('config', 'scenarios').glob('pattern*.yaml'))
+def builtin_scenarios(arm: str | None = None) -> list[Path]:
+    """The ten built-in patterns of an arm: config/scenarios/pattern01.yaml .. pattern10.yaml
+    for the reference arm, config/scenarios/<arm>/pattern*.yaml for the others."""
+    folder = share_path('config', 'scenarios')
+    if arm and arm != DEFAULT_ARM:
+        folder = folder / arm
+    return sorted(folder.glob('pattern*.yaml'))
+
+
+def load_scenario_for(path: str | Path, arm: str | None = None) -> Scenario:
+    """``load_scenario``, on ``arm`` instead of the file's own arm when one is given."""
+    scenario = load_scenario(path)
+    if arm:
+        scenario.arm = arm
+    return scenario

@@ -537,9 +537,12 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
                     lockstep: bool | None = None, respawn: Sequence[str] = RESPAWN,
                     max_respawns: int = 3, respawn_delay_s: float = 0.0,
                     planner_timeout_s: float = DEFAULT_PLANNER_TIMEOUT_S,
-                    joint_states_timeout_s: float = DEFAULT_JOINT_STATES_TIMEOUT_S
-                    ) -> dict[str, Any]:
+                    joint_states_timeout_s: float = DEFAULT_JOINT_STATES_TIMEOUT_S,
+                    arm: str | None = None) -> dict[str, Any]:
     """Runs one teaching session over ROS 2 (see the module docstring); returns the report.
+
+    ``arm``: run the scenario on this arm (config/arms/) instead of the one it names; the
+    scenario as run is then written to ``params/scenario.yaml`` of the session folder.
 
     ``real_time_factor``: sim seconds per wall second, 0 = as fast as the contact detector
     keeps up (flow control). ``timeout_s`` [s] bounds the session after the waypoints are
@@ -563,6 +566,8 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
         raise SessionError(f'optimizer must be one of {sorted(OPTIMIZERS)}, got {optimizer!r}')
     scenario_path = Path(scenario_path).resolve()
     scenario = load_scenario(scenario_path)          # ScenarioError before starting anything
+    if arm and arm != scenario.arm:
+        scenario.arm = load_arm(arm).name if '/' not in arm else arm
     params_path = Path(params_file).resolve() if params_file else None
     cost_params, sim_params = load_params(params_path)
     try:
@@ -580,6 +585,11 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
         (out / 'report.json').unlink()
     for sub in ('logs', 'params', 'state'):
         (out / sub).mkdir(parents=True, exist_ok=True)
+    if arm and str(scenario_path) != str(out / 'params' / 'scenario.yaml'):
+        # the nodes read the scenario from its file: this one, on the arm asked for
+        scenario_path = out / 'params' / 'scenario.yaml'
+        scenario_path.write_text(yaml.safe_dump(scenario.to_dict(), sort_keys=False,
+                                                default_flow_style=None))
     domain = free_domain_id()
     env = ros_env(domain)
     env['ROS_LOG_DIR'] = str(out / 'logs' / 'ros')
