@@ -1,4 +1,4 @@
-"""`contact-path-teach`: run, session, experiment, generate, plot, replay.
+"""`contact-path-teach`: run, session, experiment, generate, calibrate, plot, replay.
 
 Also `python -m contact_path_teach`.
 """
@@ -285,6 +285,42 @@ def cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    from contact_path_teach.calibrate import calibrate_thresholds
+    from contact_path_teach.runner import load_params
+    _, sim = load_params(args.params)
+    t0 = time.perf_counter()
+    res = calibrate_thresholds(args.arm or DEFAULT_ARM, sim, args.seconds, margin=args.margin,
+                               progress=lambda text: sys.stderr.write(f'\r{text:<70}'))
+    sys.stderr.write('\n')
+    spec = load_arm(res['arm'])
+    print(f'arm {res["arm"]}: {res["free_motion_s"]:.0f} s of free motion along its patterns '
+          f'at angle noise {res["noise"]["angle_rad"]:g} rad, torque noise '
+          f'{res["noise"]["torque_nm"]:g} N m ({time.perf_counter() - t0:.0f} s)')
+    print('| joint | max abs(tau_c) free [N m] | suggested threshold [N m] | now [N m] |')
+    print('|---|---|---|---|')
+    now = sim.for_arm(spec).thresholds
+    for name, peak, thr, cur in zip(_joint_names(res['arm']), res['max_abs_tau_c'],
+                                    res['thresholds'], now):
+        print(f'| {name} | {peak:.3f} | {thr:.1f} | {cur:g} |')
+    for check in res['checks']:
+        print(f'check with these thresholds at {check["noise_factor"]:g}x the noise, '
+              f'{check["sim_s"]:.0f} s: {check["false_contacts"]} false contact(s), largest '
+              f'abs(tau_c)/threshold {check["max_ratio"]:.2f}')
+    print(f'for {spec.source} sim: thresholds: {res["thresholds"]}')
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(res, indent=1))
+    return 0 if all(c['false_contacts'] == 0 for c in res['checks']) else 1
+
+
+def _joint_names(arm: str) -> list[str]:
+    from contact_path_teach.scenarios import parse_scenario
+    from contact_path_teach.sim.scene import scenario_arm
+    return scenario_arm(parse_scenario({'name': 'names', 'arm': arm, 'waypoints':
+                                        [[0.4, 0, 0.3], [0.5, 0, 0.3]]})).joint_names
+
+
 def cmd_session(args: argparse.Namespace) -> int:
     from contact_path_teach.session import RESPAWN, run_ros_session
     report = run_ros_session(args.scenario, method=args.method, optimizer=args.optimizer,
@@ -360,6 +396,17 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument('--out', default='out/generated')
     gen.add_argument('--arm', help='arm the scenarios are for (config/arms/); default arm6')
     gen.set_defaults(func=cmd_generate)
+    cal = sub.add_parser('calibrate', help="contact thresholds from a free-motion run of an "
+                         "arm's patterns")
+    cal.add_argument('--arm', help='arm (config/arms/); default arm6')
+    cal.add_argument('--seconds', type=float, default=60.0,
+                     help='free motion per pattern and per noise level [s]')
+    cal.add_argument('--margin', type=float, default=2.0,
+                     help='threshold = margin x the largest free-motion abs(tau_c)')
+    cal.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    cal.add_argument('--json', help='write the figures here')
+    cal.set_defaults(func=cmd_calibrate)
+
     exp = sub.add_parser('experiment', help="every pattern x method; the paper's tables")
     exp.add_argument('--out', default='out/experiment')
     exp.add_argument('--scenarios', help='folder of scenario YAML files (default: built-ins)')

@@ -152,8 +152,12 @@ class ToolDownIK:
         _, _, hand, rot = fk
         e_pos = x - hand
         # 0.5 sum_i r_i x r_d,i (columns): sin(angle) * axis of rot -> rotation, zero iff
-        # rot == rotation (for angles < 90 deg)
-        e_rot = 0.5 * np.cross(rot, self.rotation, axisa=-2, axisb=-2).sum(axis=-2)
+        # rot == rotation (for angles < 90 deg); written out, np.cross costs more here
+        d = self.rotation
+        e_rot = 0.5 * np.stack([
+            (rot[..., 1, :] * d[2] - rot[..., 2, :] * d[1]).sum(axis=-1),
+            (rot[..., 2, :] * d[0] - rot[..., 0, :] * d[2]).sum(axis=-1),
+            (rot[..., 0, :] * d[1] - rot[..., 1, :] * d[0]).sum(axis=-1)], axis=-1)
         return np.concatenate([e_pos, self.w * e_rot], axis=-1), e_rot, fk
 
     def solve(self, x: np.ndarray, q0: np.ndarray, iterations: int = 30) -> IKResult:

@@ -38,6 +38,9 @@ __all__ = ['ArmModel', 'LinkSegment', 'TOOL_DOWN']
 TOOL_DOWN = np.array([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
 # numeric IK: a point is reached when the hand is this close [m] (the excess reported beyond)
 IK_REACHED = 1e-4
+# numeric IK along a path: neighbouring samples whose joints differ by more than this [rad]
+# (plus what the hand's step explains) are on different branches
+BRANCH_JUMP = 0.05
 
 
 @dataclass(frozen=True)
@@ -258,9 +261,18 @@ class ArmModel:
         if x.ndim == 1:
             res = self.numeric_ik.solve(x, seed, 60)
             return res.q, _excess(res.position_error)
-        # continuation along the path: every ``stride``-th sample in turn from the one before
-        # (the first from the seed), then all samples at once from the joint-space
+        # all samples at once from the seed; where that leaves the path discontinuous (a
+        # branch change between neighbours), continuation along it instead: every
+        # ``stride``-th sample in turn from the one before, then all from the joint-space
         # interpolation of those
+        res = self.numeric_ik.solve(x, seed, 40)
+        jump = np.max(np.abs(np.diff(res.q, axis=-2)), axis=(-2, -1)) if x.shape[-2] > 1 \
+            else np.zeros(x.shape[:-2])
+        seg = np.linalg.norm(np.diff(x, axis=-2), axis=-1)
+        step = np.max(seg, axis=-1) if x.shape[-2] > 1 else np.zeros(x.shape[:-2])
+        # a continuous branch moves the joints by at most a few rad per m of hand motion
+        if np.all(jump <= BRANCH_JUMP + 8.0 * step):
+            return res.q, _excess(res.position_error)
         k = x.shape[-2]
         stride = max(1, int(np.ceil(k / 12)))
         anchors = list(range(0, k, stride))

@@ -1,0 +1,114 @@
+"""Detection thresholds from a free-motion run (`contact-path-teach calibrate`).
+
+What a new arm (or a real cell) needs before teaching: the contact detector's thresholds sit
+above what free motion leaves in tau_c. This follows every pattern's taught path of the arm,
+forward and back, in its scene with the obstacles removed, with the given sensor noise, runs
+the session's estimator on every sample and records the largest |tau_c| per joint; the
+suggested threshold of joint j is ``margin`` times that, rounded up to 0.1 N m (at least
+``floor``). The same free motion is then run again with the suggested thresholds and the
+session's debounce, at 1x and at ``check_noise_factor`` times the noise, and every
+confirmation there is reported as a false contact. On a real arm the same recipe applies to a
+recorded free-motion run of its taught paths (joint_states with efforts).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+import math
+from typing import Callable
+
+import numpy as np
+
+from contact_path_teach.arms import load_arm
+from contact_path_teach.core.contact import ContactDetector, ContactTorque
+from contact_path_teach.core.trajectory import path_trajectory, retime
+from contact_path_teach.scenarios import Scenario, builtin_scenarios, load_scenario
+from contact_path_teach.sim.arm_sim import ArmSimulator, SimParams
+
+__all__ = ['FreeMotion', 'calibrate_thresholds', 'free_motion']
+
+# joint angle [rad], joint torque [N m] noise std: realistic (README, sim/arm_sim.py)
+REALISTIC_NOISE = (5e-5, 0.03)
+
+
+@dataclass
+class FreeMotion:
+    sim_s: float                    # free motion simulated [s]
+    samples: int
+    max_abs_tau_c: np.ndarray       # per joint [N m]
+    false_contacts: int             # debounced confirmations with the given thresholds
+    touches: int                    # samples with a real arm-scene contact (voids the run)
+
+
+def free_motion(scenario: Scenario, params: SimParams, seconds: float,
+                thresholds: np.ndarray | None = None) -> FreeMotion:
+    """The scenario's taught path forward and back without obstacles for ``seconds``."""
+    free = replace(scenario, obstacles=[], name=f'{scenario.name}_free')
+    sim = ArmSimulator(free, params)
+    p = sim.params
+    q0, _ = sim.arm.ik_tool_down(free.waypoints[0])
+    forward = path_trajectory(sim.arm, free.waypoints, p.hand_speed, sim.dt, q0)
+    backward = retime(forward.q[::-1], forward.x[::-1], p.hand_speed, sim.dt, p.ramp_s)
+    sim.reset(q0)
+    residual = ContactTorque(sim.arm, p.estimator, p.torque_source)
+    detector = ContactDetector(p.thresholds if thresholds is None else thresholds, p.debounce)
+    out = FreeMotion(0.0, 0, np.zeros(sim.n), 0, 0)
+
+    def watch(i, t, q, qd, tau_s):
+        tau_c = residual.update(t, q, qd, tau_s)
+        out.samples += 1
+        np.maximum(out.max_abs_tau_c, np.abs(tau_c), out=out.max_abs_tau_c)
+        if sim.data.ncon and sim.ground_truth():
+            out.touches += 1
+        if detector.update(tau_c):
+            out.false_contacts += 1
+            detector.reset()
+        return False
+
+    start, leg = sim.time, 0
+    while sim.time - start < seconds:
+        residual.reset()
+        sim.follow(forward if leg % 2 == 0 else backward, None, on_step=watch)
+        leg += 1
+    out.sim_s = sim.time - start
+    return out
+
+
+def calibrate_thresholds(arm: str, params: SimParams, seconds_per_pattern: float = 60.0,
+                         noise: tuple[float, float] = REALISTIC_NOISE, margin: float = 2.0,
+                         floor: float = 0.2, check_noise_factor: float = 2.0,
+                         progress: Callable[[str], None] | None = None) -> dict:
+    """Suggested thresholds for ``arm`` and the free-motion figures behind them."""
+    spec = load_arm(arm)
+    scenarios = [load_scenario(p) for p in builtin_scenarios(spec.name)]
+    noisy = replace(params, angle_noise_rad=noise[0], torque_noise_nm=noise[1])
+    peak = np.zeros(spec.n_joints)
+    sim_s = 0.0
+    for k, sc in enumerate(scenarios):
+        if progress:
+            progress(f'{spec.name}: free motion {sc.name} ({k + 1}/{len(scenarios)})')
+        run = free_motion(sc, replace(noisy, noise_seed=k), seconds_per_pattern)
+        peak = np.maximum(peak, run.max_abs_tau_c)
+        sim_s += run.sim_s
+    suggested = np.array([max(floor, math.ceil(10 * margin * v - 1e-9) / 10) for v in peak])
+    checks = []
+    for factor in (1.0, check_noise_factor):
+        check = replace(noisy, angle_noise_rad=noise[0] * factor,
+                        torque_noise_nm=noise[1] * factor)
+        false, check_s, worst = 0, 0.0, np.zeros(spec.n_joints)
+        for k, sc in enumerate(scenarios):
+            if progress:
+                progress(f'{spec.name}: check at {factor:g}x noise {sc.name} '
+                         f'({k + 1}/{len(scenarios)})')
+            # other noise draws than those the thresholds were taken from
+            run = free_motion(sc, replace(check, noise_seed=100 + k), seconds_per_pattern,
+                              suggested)
+            false += run.false_contacts
+            check_s += run.sim_s
+            worst = np.maximum(worst, run.max_abs_tau_c)
+        checks.append({'noise_factor': factor, 'sim_s': check_s,
+                       'max_ratio': float(np.max(worst / suggested)),
+                       'false_contacts': false})
+    return {'arm': spec.name, 'noise': {'angle_rad': noise[0], 'torque_nm': noise[1]},
+            'free_motion_s': sim_s, 'max_abs_tau_c': peak.round(4).tolist(),
+            'thresholds': suggested.tolist(), 'margin': margin, 'checks': checks}

@@ -1,0 +1,91 @@
+"""Batched kinematics and the generic tool-down IK (core/kinematics.py) on every arm."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from contact_path_teach.core.path import sample_spline
+from contact_path_teach.scenarios import parse_scenario
+from contact_path_teach.sim.scene import scenario_arm
+
+ARMS = ('arm6', 'ur5', 'panda')
+
+
+@pytest.fixture(scope='module', params=ARMS)
+def model(request):
+    scenario = parse_scenario({'name': 'k', 'arm': request.param, 'holds_object': True,
+                               'waypoints': [[0.45, -0.2, 0.3], [0.45, 0.2, 0.3]]})
+    return scenario_arm(scenario)
+
+
+def test_batched_fk_and_jacobian_equal_pinocchio(model):
+    rng = np.random.default_rng(1)
+    q = rng.uniform(np.maximum(model.lower, -3), np.minimum(model.upper, 3), (40, model.nq))
+    origins, axes, hand, rot = model.chain.forward(q)
+    jac = model.chain.jacobian(origins, axes, hand)
+    data = model.model.createData()
+    for i in range(len(q)):
+        pin.forwardKinematics(model.model, data, q[i])
+        pose = pin.updateFramePlacement(model.model, data, model.hand_frame)
+        np.testing.assert_allclose(hand[i], pose.translation, atol=1e-12)
+        np.testing.assert_allclose(rot[i], pose.rotation, atol=1e-12)
+        ref = pin.computeFrameJacobian(model.model, data, q[i], model.hand_frame,
+                                       pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(jac[i], ref, atol=1e-12)
+        np.testing.assert_allclose(origins[i], [data.oMi[j].translation
+                                                for j in range(1, model.nq + 1)], atol=1e-12)
+
+
+def _targets(n=60, seed=0):
+    rng = np.random.default_rng(seed)
+    r, a = rng.uniform(0.35, 0.6, n), rng.uniform(-0.9, 0.9, n)
+    return np.column_stack([r * np.cos(a), r * np.sin(a), rng.uniform(0.15, 0.4, n)])
+
+
+def test_numeric_ik_reaches_with_the_tool_down(model):
+    x = _targets()
+    q, excess = model.ik_from(x, model.home, iterations=60)
+    assert np.all(excess < 0), 'every target of the teaching workspace is reached'
+    _, _, hand, rot = model.chain.forward(q)
+    np.testing.assert_allclose(hand, x, atol=2e-4)
+    np.testing.assert_allclose(rot, np.broadcast_to(model.tool_down, rot.shape), atol=2e-3)
+    assert np.all(model.within_limits(q))
+
+
+def test_numeric_ik_matches_the_closed_form_on_the_reference_arm():
+    arm = scenario_arm(parse_scenario({'name': 'k', 'waypoints': [[0.4, 0, 0.3],
+                                                                   [0.5, 0, 0.3]]}))
+    x = sample_spline(np.array([[0.3, -0.35, 0.25], [0.55, 0.0, 0.35], [0.35, 0.4, 0.2]]), 80)
+    q_closed, _ = arm.ik_tool_down(x)
+    res = arm.numeric_ik.solve(x, arm.home, 60)
+    assert np.all(res.position_error < 1e-5)
+    # one branch (elbow up, joint 4 at zero): the same joint angles as the closed form, to
+    # the solver's stop (1e-5 of task error, orientation weighted by 0.1 m: 1e-4 rad)
+    np.testing.assert_allclose(res.q, q_closed, atol=3e-4)
+
+
+def test_path_ik_is_continuous(model):
+    angles = np.linspace(-1.2, 1.2, 150)
+    x = np.column_stack([0.5 * np.cos(angles), 0.5 * np.sin(angles),
+                         0.25 + 0.1 * np.sin(3 * angles)])
+    q, excess = model.ik_tool_down(x, model.ik_tool_down(x[0])[0])
+    assert np.all(excess < 0)
+    assert np.max(np.abs(np.diff(q, axis=0))) < 0.05      # 2 cm steps: no branch jump
+
+
+def test_redundancy_resolved_by_the_posture_not_the_start():
+    """7 joints: the null-space pull makes the joints a function of the hand point alone."""
+    arm = scenario_arm(parse_scenario({'name': 'k', 'arm': 'panda', 'waypoints':
+                                       [[0.4, 0, 0.3], [0.5, 0, 0.3]]}))
+    x = _targets(20, seed=3)
+    rng = np.random.default_rng(4)
+    a = arm.ik_from(x, arm.home + rng.normal(0, 0.15, 7), iterations=200)[0]
+    b = arm.ik_from(x, arm.home + rng.normal(0, 0.15, 7), iterations=200)[0]
+    np.testing.assert_allclose(a, b, atol=1e-3)
+
+
+def test_unreachable_point_reports_its_excess(model):
+    far = np.array([1.6, 0.0, 0.3])
+    q, excess = model.ik_tool_down(far)
+    assert excess > 0.4                       # the hand stays at least 0.4 m short of it
+    assert np.all(model.within_limits(q))     # and the joints inside their limits
