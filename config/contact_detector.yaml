@@ -7,6 +7,10 @@ contact_detector:
   ros__parameters:
     use_sim_time: true
     params_file: ''             # teaching.yaml giving the defaults; '' = the package's
-    heartbeat_every: 10         # contact_detector/heartbeat every n samples [samples]
+    heartbeat_every: 5          # contact_detector/heartbeat every n samples [samples];
+                                #   at most the sim_bridge's max_lead_s in samples
+    hold_while_pending: true    # heartbeat stays before a run over the thresholds until it ends
+                                #   or its contact is stopped (false for lockstep)
+    effort_gain: [1.0]          # N m per unit of joint_states.effort (UR: current in A)
     require_follow_state: true  # detect only while follow_state is FOLLOWING
     frame_id: world

@@ -1,4 +1,4 @@
-"""`contact-path-teach`: run, session, experiment, generate, plot, replay.
+"""`contact-path-teach`: run, session, experiment, generate, plot, replay, export.
 
 Also `python -m contact_path_teach`.
 """
@@ -256,12 +256,30 @@ def cmd_replay(args: argparse.Namespace) -> int:
     print(f'{res["corrections"]} correction(s) replayed from {args.bag}: max difference '
           f'{res["max_difference_mm"]:.3f} mm -> {"REPRODUCED" if ok else "DIFFERENT"} '
           f'(tolerance {args.tolerance_mm} mm)')
+    if res['commands']:
+        worst = res['path_command_max_rad']
+        print(f'{res["commands"]} commanded trajectories recorded; the path trajectory of '
+              f'{res["path_commands_found"]} of {res["corrections"] + 1} attempts computed '
+              'again and found among them' +
+              (f' (max difference {worst:.1e} rad)' if worst is not None else ''))
     if args.plot:
         from contact_path_teach.plot import plot_report
         out = Path(args.out or Path(args.bag).parent / 'replay')
         for p in plot_report(res['report'], out):
             print(p)
     return 0 if ok else 1
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from contact_path_teach.export import export_session
+    res = export_session(args.session, args.out)
+    print(f'final path from {res["source"]}: {res["points"]} points, '
+          f'{res["duration_s"]:.2f} s, joints {res["joint_names"]}')
+    print(f'written: {res["yaml"]}\n         {res["csv"]}')
+    print('send it (the arm at rest at the taught start): ros2 topic pub --once '
+          f'/{args.controller}/joint_trajectory trajectory_msgs/msg/JointTrajectory '
+          f'"$(cat {res["yaml"]})"')
+    return 0
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
@@ -283,6 +301,7 @@ def cmd_session(args: argparse.Namespace) -> int:
                              respawn=() if args.no_respawn else RESPAWN,
                              planner_timeout_s=args.planner_timeout,
                              joint_states_timeout_s=args.joint_states_timeout,
+                             controller=args.controller,
                              log=lambda line: print(line, flush=True))
     print(_summary(report))
     print(f'session folder: {args.out}')
@@ -325,7 +344,18 @@ def build_parser() -> argparse.ArgumentParser:
     ses.add_argument('--joint-states-timeout', type=float, default=20.0,
                      help='fail if no joint_states come for this long while the arm should '
                      'move [s]')
+    ses.add_argument('--controller', default='joint_trajectory_controller',
+                     help="name of the simulator's joint_trajectory_controller")
     ses.set_defaults(func=cmd_session)
+    ex = sub.add_parser('export', help='the final path of a session as JointTrajectory YAML '
+                        'and CSV')
+    ex.add_argument('session', help='a session folder (with bag/ or report.json), a bag or '
+                    'a report.json')
+    ex.add_argument('--out', help='folder for final_path.yaml and final_path.csv (default: '
+                    'the session folder)')
+    ex.add_argument('--controller', default='joint_trajectory_controller',
+                    help='controller name for the printed ros2 topic pub line')
+    ex.set_defaults(func=cmd_export)
     plo = sub.add_parser('plot', help='pictures of a report, a session or an experiment folder')
     plo.add_argument('source', help='report.json, a session folder or an experiment folder')
     plo.add_argument('--out', help='folder for the pictures (default: beside the source)')

@@ -4,8 +4,10 @@
 library), rebuilds the arm from the recorded ``robot_description``, takes the taught path from
 ``taught_path`` and the contacts from ``contact_events``, solves every correction again with the
 same core planner, and compares each result with the ``control_points`` the planner published.
-The planner's parameters come from the session's ``params/planner.yaml`` beside the bag (or
-``--params``); ``--plot`` draws the session from the bag alone.
+It also computes again, with the core follower, the joint trajectory each attempt's control
+points make and finds it among the commands recorded on ``<controller>/joint_trajectory``.
+The planner's and the follower's parameters come from the session's ``params/`` beside the
+bag (or ``--params``); ``--plot`` draws the session from the bag alone.
 """
 
 from __future__ import annotations
@@ -20,12 +22,14 @@ import yaml
 from contact_path_teach.bag import read_bag
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.core.errors import ContactPathTeachError
+from contact_path_teach.core.follower import FollowerParams, PathFollower
 from contact_path_teach.core.teaching import CorrectionPlanner
 from contact_path_teach.nodes.common import (
     arm_from_description,
     event_to_contact,
     pose_array_to_points,
 )
+from contact_path_teach.report import apply_ground_truth
 from contact_path_teach.sim.scene import OBSTACLE_PREFIX
 
 __all__ = ['replay_bag', 'ReplayResult']
@@ -35,8 +39,9 @@ class ReplayResult(dict):
     """A dict: corrections, max_difference_mm, per_correction_mm, report (for plotting)."""
 
 
-def _planner_params(bag: Path, params: str | Path | None) -> dict[str, Any]:
-    path = Path(params) if params else bag.parent / 'params' / 'planner.yaml'
+def _planner_params(bag: Path, params: str | Path | None, node: str = 'planner'
+                    ) -> dict[str, Any]:
+    path = Path(params) if params else bag.parent / 'params' / f'{node}.yaml'
     if not path.exists():
         return {}
     data = yaml.safe_load(path.read_text()) or {}
@@ -94,7 +99,9 @@ def replay_bag(bag: str | Path, params: str | Path | None = None, method: str | 
         mine = planner.add_contact(contact).points
         diffs.append(float(np.max(np.linalg.norm(mine - recorded, axis=1))) * 1e3
                      if mine.shape == recorded.shape else float('inf'))
+    commanded = _commands_reproduced(bag, by_topic, arm, published)
     truth = [__import__('json').loads(m.data) for m in by_topic.get('sim/ground_truth', [])]
+    apply_ground_truth([(t['stamp_ns'], t['contacts']) for t in truth], [], contacts)
     statuses = by_topic.get('session_status', [])
     success = bool(statuses and statuses[-1].success)
     report = {
@@ -104,20 +111,46 @@ def replay_bag(bag: str | Path, params: str | Path | None = None, method: str | 
         arm.held_object_length > 0, 'taught_waypoints': taught.tolist(),
         'control_points_per_attempt': [x.tolist() for x in published],
         'obstacles': _obstacles_from_mjcf(description), 'cost_parameters': cost.to_dict(),
-        'contacts': [dict(c.to_dict(), **_truth_fields(truth, i))
-                     for i, c in enumerate(contacts)],
+        'contacts': [c.to_dict() for c in contacts],
     }
     return ReplayResult(corrections=len(diffs), per_correction_mm=diffs,
                         max_difference_mm=max(diffs, default=0.0), success=success,
-                        report=report, description=description)
+                        report=report, description=description, **commanded)
 
 
-def _truth_fields(truth: list[dict[str, Any]], i: int) -> dict[str, Any]:
-    """Ground truth of contact i as the sim_bridge published it (reports only)."""
-    if i >= len(truth) or not truth[i].get('contacts'):
-        return {}
-    touches = truth[i]['contacts']
-    main = max(touches, key=lambda c: c['normal_force_n'])   # as ArmSimulator decides it
-    return {'true_part': main['part'], 'true_link': main['link'],
-            'true_link_index': main['link_index'], 'true_position': main['position'],
-            'true_force_n': sum(c['normal_force_n'] for c in touches)}
+def _commands_reproduced(bag: Path, by_topic: dict[str, list[Any]], arm: Any,
+                         published: list[np.ndarray]) -> dict[str, Any]:
+    """Each attempt's path trajectory computed again from its control points (core follower,
+    the session's follower parameters) against the recorded commands: how many are found,
+    and the largest difference in joint angle [rad] of those found."""
+    from contact_path_teach.runner import load_params
+    topic = next((t for t in by_topic if t.endswith('/joint_trajectory')), None)
+    recorded = by_topic.get(topic, []) if topic else []
+    if not recorded:
+        return {'commands': 0, 'path_commands_found': 0, 'path_command_max_rad': None}
+    p = _planner_params(bag, None, 'follower')
+    _, sim = load_params(p.get('params_file') or None)
+    fields = FollowerParams.__dataclass_fields__
+    params = FollowerParams.from_sim(sim, **{k: v for k, v in p.items() if k in fields})
+    names = tuple(n for n in p.get('joint_names', ['']) if n) or tuple(arm.joint_names)
+    follower = PathFollower(arm, float(p.get('dt', 0.001)), params, joint_names=names)
+    found, worst = 0, 0.0
+    for points in published:
+        try:
+            _, cmd = follower.path_command(points)
+        except ContactPathTeachError:
+            continue
+        for msg in recorded:
+            if len(msg.points) != len(cmd.times_ns):
+                continue
+            times = np.array([p.time_from_start.sec * 10**9 + p.time_from_start.nanosec
+                              for p in msg.points])
+            pos = np.array([list(p.positions) for p in msg.points])
+            if np.array_equal(times, cmd.times_ns) and pos.shape == cmd.positions.shape:
+                diff = float(np.max(np.abs(pos - cmd.positions)))
+                if diff < 1e-6:
+                    found += 1
+                    worst = max(worst, diff)
+                    break
+    return {'commands': len(recorded), 'path_commands_found': found,
+            'path_command_max_rad': worst if found else None}

@@ -14,7 +14,8 @@ from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.scenarios import Scenario
 
-__all__ = ['build_report', 'contact_agreement', 'load_report', 'write_report']
+__all__ = ['apply_ground_truth', 'build_report', 'contact_agreement', 'load_report',
+           'write_report']
 
 
 def _plain(value: Any) -> Any:
@@ -79,6 +80,45 @@ def build_report(*, scenario: Scenario, method: str, optimizer: str, success: bo
     if extra:
         report.update(extra)
     return _plain(report)
+
+
+def apply_ground_truth(truth: Sequence[tuple[int, Sequence[dict[str, Any]]]],
+                       attempt_starts_ns: Sequence[int], contacts: Sequence[Contact],
+                       window_ns: int = 100_000_000) -> tuple[list[float], list[float]]:
+    """The simulator's contact log (``(stamp_ns, [contact dict])`` at every step with an
+    arm-scene contact) against the session: sets each contact's ``true_*`` fields (the touch
+    at its sample, else the latest of the ``window_ns`` before it: a bounce may end the touch
+    before the debounce confirms it) and returns (peak total normal force per attempt [N],
+    detection delay per contact from its attempt's first touch [ms])."""
+    starts = list(attempt_starts_ns) + [1 << 62]
+    peaks = [0.0] * len(attempt_starts_ns)
+    first: list[int | None] = [None] * len(attempt_starts_ns)
+    for ns, touches in truth:
+        for k in range(len(attempt_starts_ns)):
+            if starts[k] < ns <= starts[k + 1]:
+                peaks[k] = max(peaks[k], float(sum(c['normal_force_n'] for c in touches)))
+                if first[k] is None:
+                    first[k] = ns
+                break
+    delays = []
+    for contact in contacts:
+        stamp = int(round(contact.sim_time_s * 1e9))
+        touches: Sequence[dict[str, Any]] = []
+        for ns, now in reversed(truth):
+            if ns <= stamp:
+                touches = now if stamp - ns <= window_ns else []
+                break
+        if touches:
+            main = max(touches, key=lambda c: c['normal_force_n'])
+            contact.true_part, contact.true_link = main['part'], main['link']
+            contact.true_link_index = main['link_index']
+            contact.true_position = list(main['position'])
+            contact.true_force_n = float(sum(c['normal_force_n'] for c in touches))
+        k = next((i for i in range(len(attempt_starts_ns)) if starts[i] < stamp <= starts[i + 1]),
+                 None)
+        if k is not None and first[k] is not None and first[k] <= stamp:
+            delays.append((stamp - first[k]) * 1e-6)
+    return peaks, delays
 
 
 def contact_agreement(contacts: Sequence[Contact]) -> dict[str, int]:

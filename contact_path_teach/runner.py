@@ -12,14 +12,16 @@ from typing import Any, Callable
 import yaml
 
 from contact_path_teach import share_path
-from contact_path_teach.core.contact import ContactDetector
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.core.errors import ScenarioError
+from contact_path_teach.core.follower import FollowerParams
+from contact_path_teach.core.monitor import ContactMonitor
 from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER
 from contact_path_teach.core.teaching import CorrectionPlanner, SessionResult, TeachingSession
-from contact_path_teach.report import build_report
+from contact_path_teach.report import apply_ground_truth, build_report
 from contact_path_teach.scenarios import Scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator, SimParams
+from contact_path_teach.sim.controlled_arm import ControlledArm
 
 __all__ = ['load_params', 'run_session', 'sim_params_from_mapping']
 
@@ -103,9 +105,12 @@ def run_session(scenario: Scenario, method: str = 'joint', optimizer: str = DEFA
         cost_params = cost_params or default_cost
         sim_params = sim_params or default_sim
     sim = ArmSimulator(scenario, sim_params, model_path=model_path, scene_path=scene_path)
+    arm = ControlledArm(sim)
     planner = CorrectionPlanner(sim.arm, scenario.waypoints, cost_params, method, optimizer)
-    detector = ContactDetector(sim_params.thresholds, sim_params.debounce)
-    session = TeachingSession(sim, planner, detector, sim_params.hand_speed, on_event)
+    monitor = ContactMonitor(sim.arm, sim_params.thresholds, sim_params.debounce,
+                             sim_params.estimator, scenario.holds_object)
+    session = TeachingSession(arm, planner, monitor, FollowerParams.from_sim(sim_params),
+                              on_event)
     if viewer:
         import mujoco.viewer
         with mujoco.viewer.launch_passive(sim.model, sim.data) as handle:
@@ -113,6 +118,12 @@ def run_session(scenario: Scenario, method: str = 'joint', optimizer: str = DEFA
             result = session.run()
     else:
         result = session.run()
+    truth = [(ns, [vars(c) for c in touches]) for ns, touches in arm.truth]
+    follower = result.follower
+    attempts = follower.attempts if follower is not None else []
+    peaks, delays = apply_ground_truth(truth, [a.start_ns for a in attempts], result.contacts)
+    result.peak_contact_forces_n, result.detection_delays_ms = peaks, delays
+    stops = [a.stop.to_dict() for a in attempts if a.stop is not None]
     report = build_report(
         scenario=scenario, method=method, optimizer=optimizer, success=result.success,
         reason=result.reason, contacts=result.contacts,
@@ -125,5 +136,6 @@ def run_session(scenario: Scenario, method: str = 'joint', optimizer: str = DEFA
         max_tracking_error_m=result.max_tracking_error,
         peak_contact_forces_n=result.peak_contact_forces_n,
         detection_delays_ms=result.detection_delays_ms,
-        scene_file=str(sim.scene_path) if scene_path else None)
+        scene_file=str(sim.scene_path) if scene_path else None,
+        extra={'stops': stops})
     return report, result

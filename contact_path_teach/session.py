@@ -1,17 +1,19 @@
 """A teaching session over ROS 2: every node its own OS process on an isolated domain.
 
-``run_ros_session`` starts the recorder, sim_bridge, contact_detector, planner and teach as
-separate processes (``python -m contact_path_teach.nodes.<node> --ros-args ...``) on a free
-ROS domain with discovery kept on this machine, publishes the scenario's waypoints on
-``teach_pendant/waypoints`` as a teach pendant would, waits for ``session_status`` SUCCEEDED
-or FAILED, stops every process (SIGINT, then SIGTERM, then SIGKILL; also on Ctrl-C, SIGTERM or
-an error) and writes into ``out_dir``:
+``run_ros_session`` starts the recorder, sim_bridge, contact_detector, planner, follower and
+teach as separate processes (``python -m contact_path_teach.nodes.<node> --ros-args ...``,
+the nodes and parameters of contact_path_teach.launch_table, which launch/teaching.launch.py
+reads too) on a free ROS domain with discovery kept on this machine, publishes the
+scenario's waypoints on ``teach_pendant/waypoints`` as a teach pendant would, waits for
+``session_status`` SUCCEEDED or FAILED, stops every process (SIGINT, then SIGTERM, then
+SIGKILL; also on Ctrl-C, SIGTERM or an error) and writes into ``out_dir``:
 
 - ``report.json``: the keys of ``contact-path-teach run``'s report (report.build_report), from
-  the planner's and the sim_bridge's state files, plus ``ros`` (domain, processes, timing);
+  the planner's, the follower's and the sim_bridge's state files, plus ``ros`` (domain,
+  processes, timing, the graph, the stop latencies);
 - ``bag/``: the rosbag2 bag of all session topics;
 - ``logs/<node>.log``: each process's output; ``params/<node>.yaml``: its parameters;
-- ``state/``: planner_state.json, sim_state.json, scene.xml.
+- ``state/``: planner_state.json, follower_state.json, sim_state.json, scene.xml.
 
 Faults, as ``launch`` handles them: a node in ``respawn`` (the planner, the one node that
 persists everything it knows) that dies is started again (``max_respawns`` times at most) and
@@ -44,14 +46,15 @@ from contact_path_teach import share_path
 from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER
-from contact_path_teach.report import build_report, write_report
+from contact_path_teach.launch_table import NODE_NAMES, teaching_nodes
+from contact_path_teach.report import apply_ground_truth, build_report, write_report
 from contact_path_teach.runner import load_params
 from contact_path_teach.scenarios import Scenario, load_scenario
 
 __all__ = ['NODES', 'SessionError', 'free_domain_id', 'ros_env', 'run_ros_session',
            'stop_process', 'unmatched_link']
 
-NODES = ('recorder', 'sim_bridge', 'contact_detector', 'planner', 'teach')
+NODES = NODE_NAMES
 DEFAULT_TIMEOUT_S = 600.0
 RESPAWN = ('planner',)                  # nodes that resume from their state file
 DEFAULT_PLANNER_TIMEOUT_S = 60.0        # for an answer to the taught path or a contact
@@ -222,7 +225,7 @@ def _stop_all(procs: list[_Process], grace_s: float) -> None:
 class _Pendant:
     """The orchestrator's own node, in its own Context: a teach pendant plus status watcher."""
 
-    def __init__(self, domain: int) -> None:
+    def __init__(self, domain: int, controller: str = 'joint_trajectory_controller') -> None:
         from contact_path_teach_msgs.msg import ContactEvent, FollowState, SessionStatus
         from geometry_msgs.msg import PoseArray
         import rclpy
@@ -235,6 +238,7 @@ class _Pendant:
         from contact_path_teach.nodes.common import latched_qos, reliable_qos
 
         self.rclpy = rclpy
+        self.command_topic = f'/{controller}/joint_trajectory'
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain,
                    signal_handler_options=SignalHandlerOptions.NO)
@@ -337,7 +341,10 @@ class _Pendant:
             (node.count_subscribers('/joint_states') >= 2,
              'contact_detector and recorder not subscribed to joint_states'),
             (node.count_subscribers('/sim/ground_truth') >= 1, 'recorder not subscribed'),
-            (node.count_subscribers('/control_points') >= 2, 'sim_bridge not subscribed'),
+            (node.count_subscribers('/control_points') >= 2, 'follower not subscribed'),
+            (node.count_subscribers(self.command_topic) >= 2,
+             f'sim_bridge and recorder not subscribed to {self.command_topic}'),
+            (node.count_publishers('/follow_state') >= 1, 'follower not publishing'),
             (node.count_publishers('/contact_detector/heartbeat') >= 1,
              'contact_detector not publishing'),
         )
@@ -347,7 +354,18 @@ class _Pendant:
         return self._links_matched()
 
     def _links_matched(self) -> str | None:
-        return unmatched_link(self.node, NODES, self.spin, self._clients)
+        return unmatched_link(self.node, NODES, self.spin, self._clients,
+                              extra_topics=(self.command_topic,))
+
+    def graph(self) -> dict[str, dict[str, list[str]]]:
+        """Each node's publications and subscriptions (topic names), as this node sees them."""
+        out = {}
+        for name in NODES:
+            pubs = self.node.get_publisher_names_and_types_by_node(name, '/')
+            subs = self.node.get_subscriber_names_and_types_by_node(name, '/')
+            out[name] = {'publishes': sorted(t for t, _ in pubs),
+                         'subscribes': sorted(t for t, _ in subs)}
+        return out
 
     def publish_waypoints(self, points: np.ndarray) -> None:
         from contact_path_teach.nodes.common import points_to_pose_array
@@ -365,9 +383,9 @@ class _Pendant:
         if not self.statuses:
             return 'planner published no session_status'
         last = self.statuses[-1]
-        follow = (f'; sim_bridge follow_state {self.follow.state_name} attempt '
+        follow = (f'; follower follow_state {self.follow.state_name} attempt '
                   f'{self.follow.attempt} at {self.follow.progress:.0%}'
-                  if self.follow is not None else '; sim_bridge published no follow_state')
+                  if self.follow is not None else '; follower published no follow_state')
         return (f'session did not end: last status {last.state_name} ({last.message}), '
                 f'{self.contacts} contact event(s){follow}')
 
@@ -380,7 +398,7 @@ class _Pendant:
 
 
 def unmatched_link(node: Any, names: Sequence[str], spin: Callable[[float], None],
-                   clients: dict[str, Any]) -> str | None:
+                   clients: dict[str, Any], extra_topics: Sequence[str] = ()) -> str | None:
     """None when, in each node's own view, every session link is matched at both ends.
 
     Asks each node's ``~/endpoints`` (nodes.common.serve_endpoints) and compares with the
@@ -393,7 +411,7 @@ def unmatched_link(node: Any, names: Sequence[str], spin: Callable[[float], None
     from std_srvs.srv import Trigger
 
     from contact_path_teach.nodes.recorder import SESSION_TOPICS
-    topics = {t if t.startswith('/') else '/' + t for t in SESSION_TOPICS}
+    topics = {t if t.startswith('/') else '/' + t for t in (*SESSION_TOPICS, *extra_topics)}
     for name in names:
         client = clients.get(name)
         if client is None:
@@ -425,33 +443,47 @@ def _read_json(path: Path) -> dict[str, Any] | None:
         return None
 
 
+def stop_latencies(follower: dict[str, Any], sim: dict[str, Any]) -> list[dict[str, Any]]:
+    """Per contact stop: from the first sample over the thresholds (onset) to the stop on the
+    controller topic, in sim time where the simulator's controller took it (every later step
+    runs under it) and in wall time from the follower's receipt of the onset sample to the
+    simulator's receipt of the stop (one monotonic clock on this machine), and as the follower
+    saw it (newest sample and wall time when it sent the stop)."""
+    out = []
+    commands = sim.get('commands', [])
+    for attempt in follower.get('attempts', []):
+        stop = attempt.get('stop')
+        if not stop or stop.get('contact_ns') is None:
+            continue
+        rec = next((c for c in commands if c['start_ns'] == stop['contact_ns']
+                    and c['applied_ns'] >= stop['contact_ns']), None)
+        onset = stop.get('onset_ns')
+        entry = {'attempt': attempt['attempt'], 'contact_ns': stop['contact_ns'],
+                 'onset_ns': onset,
+                 'follower_sim_ms': stop.get('latency_sim_ms'),
+                 'follower_wall_ms': stop.get('latency_wall_ms')}
+        if rec is not None and onset is not None:
+            entry['sim_ms'] = (rec['applied_ns'] - onset) * 1e-6
+            entry['after_confirming_ms'] = (rec['applied_ns'] - stop['contact_ns']) * 1e-6
+            if stop.get('onset_received_wall_ns') is not None:
+                entry['wall_ms'] = (rec['received_wall_ns'] -
+                                    stop['onset_received_wall_ns']) * 1e-6
+        out.append(entry)
+    return out
+
+
 def _session_report(scenario: Scenario, method: str, optimizer: str, params_file: Any,
                     out_dir: Path, success: bool | None, reason: str, wall_s: float,
                     extra: dict[str, Any]) -> dict[str, Any]:
-    """report.build_report from planner_state.json and sim_state.json."""
+    """report.build_report from planner_state.json, follower_state.json and sim_state.json."""
     cost_params, sim_params = load_params(params_file)
     plan = _read_json(out_dir / 'state' / 'planner_state.json') or {}
+    follower = _read_json(out_dir / 'state' / 'follower_state.json') or {}
     sim = _read_json(out_dir / 'state' / 'sim_state.json') or {}
-    attempts = sim.get('attempts', [])
-    offset_s = sim.get('offset_ns', 0) * 1e-9
-    by_stamp = {a['contact_stamp_ns']: a for a in attempts if 'contact_stamp_ns' in a}
-    contacts = []
-    delays = []
-    for data in plan.get('contacts', []):
-        contact = Contact.from_dict(data)
-        rec = by_stamp.get(int(round(contact.sim_time_s * 1e9)))
-        contact.sim_time_s -= offset_s
-        if rec is not None:
-            truth = rec.get('ground_truth') or []
-            if truth:
-                main = max(truth, key=lambda c: c['normal_force_n'])
-                contact.true_part, contact.true_link = main['part'], main['link']
-                contact.true_link_index = main['link_index']
-                contact.true_position = main['position']
-                contact.true_force_n = float(sum(c['normal_force_n'] for c in truth))
-            if rec.get('first_touch_s') is not None:
-                delays.append((contact.sim_time_s - rec['first_touch_s']) * 1e3)
-        contacts.append(contact)
+    attempts = follower.get('attempts', [])
+    contacts = [Contact.from_dict(data) for data in plan.get('contacts', [])]
+    peaks, delays = apply_ground_truth(sim.get('truth', []),
+                                       [a['start_ns'] for a in attempts], contacts)
     corrections = plan.get('corrections', [])
     paths = [np.asarray(p, float) for p in plan.get('paths', [])] or [scenario.waypoints]
     last = attempts[-1] if attempts else {}
@@ -459,24 +491,33 @@ def _session_report(scenario: Scenario, method: str, optimizer: str, params_file
         success = bool(plan.get('success', False))
         reason = plan.get('reason', '') or reason
     extra = dict(extra)
-    extra['ros']['stop_lag_ms'] = [a['stop_lag_ms'] for a in attempts if 'stop_lag_ms' in a]
-    extra['ros']['published'] = {**sim.get('published', {}), **plan.get('published', {})}
-    extra['ros']['flow_control_waits'] = sum(a.get('flow_waits', 0) for a in attempts)
+    extra['stops'] = [a['stop'] for a in attempts if a.get('stop')]
+    extra['ros']['stop_latency'] = stop_latencies(follower, sim)
+    extra['ros']['published'] = {**sim.get('published', {}), **plan.get('published', {}),
+                                 **{k: v for k, v in follower.get('published', {}).items()
+                                    if k != 'joint_trajectory'}}
+    controller = follower.get('controller') or sim.get('controller')
+    if controller:
+        extra['ros']['published'][f'{controller}/joint_trajectory'] = \
+            follower.get('published', {}).get('joint_trajectory', 0)
+    extra['ros']['controller_rejections'] = sim.get('rejections', [])
+    extra['ros']['flow_control_waits'] = sim.get('flow_waits', 0)
     extra['ros']['planner_state'] = plan.get('state')
+    n = len(sim.get('joint_names', [])) or 6
     return build_report(
         scenario=scenario, method=method, optimizer=optimizer, success=success, reason=reason,
         contacts=contacts, optimization_ms=[c['wall_ms'] for c in corrections],
         evaluations=[c['evaluations'] for c in corrections], paths=paths,
         total_sim_time_s=sim.get('total_sim_time_s', 0.0), wall_time_s=wall_s,
-        joint_names=sim.get('joint_names', [f'joint{i}' for i in range(1, 7)]),
+        joint_names=sim.get('model_joint_names', [f'joint{i}' for i in range(1, n + 1)]),
         hand_site=sim.get('hand_site', 'flange'),
-        final_joint_path=np.asarray(last.get('q_log', np.zeros((0, 6))), float),
+        final_joint_path=np.asarray(last.get('q_log', np.zeros((0, n))), float),
         final_joint_times=np.asarray(last.get('t_log', []), float),
         cost_params=cost_params, sim_params=sim_params,
         max_tracking_error_m=max((a.get('max_tracking_error_m', 0.0) for a in attempts),
                                  default=None),
-        peak_contact_forces_n=[a.get('peak_contact_force_n', 0.0) for a in attempts],
-        detection_delays_ms=delays, scene_file=sim.get('scene_file'), extra=extra)
+        peak_contact_forces_n=peaks, detection_delays_ms=delays,
+        scene_file=sim.get('scene_file'), extra=extra)
 
 
 def _respawn_or_raise(procs: dict[str, Any], respawn: Sequence[str], max_respawns: int,
@@ -535,8 +576,8 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
                     lockstep: bool | None = None, respawn: Sequence[str] = RESPAWN,
                     max_respawns: int = 3, respawn_delay_s: float = 0.0,
                     planner_timeout_s: float = DEFAULT_PLANNER_TIMEOUT_S,
-                    joint_states_timeout_s: float = DEFAULT_JOINT_STATES_TIMEOUT_S
-                    ) -> dict[str, Any]:
+                    joint_states_timeout_s: float = DEFAULT_JOINT_STATES_TIMEOUT_S,
+                    controller: str = 'joint_trajectory_controller') -> dict[str, Any]:
     """Runs one teaching session over ROS 2 (see the module docstring); returns the report.
 
     ``real_time_factor``: sim seconds per wall second, 0 = as fast as the contact detector
@@ -550,7 +591,8 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
     ``respawn``: nodes started again ``respawn_delay_s`` [s] after they die mid-session (at
     most ``max_respawns`` times each; launch's ``respawn``, ``respawn_delay``);
     ``planner_timeout_s``, ``joint_states_timeout_s`` [s]: the watchdog (module
-    docstring).
+    docstring). ``controller``: the name of the simulator's joint_trajectory_controller
+    (the follower's commands go to ``<controller>/joint_trajectory``).
     """
     say = log or (lambda text: None)
     from contact_path_teach.core.costs import METHODS
@@ -578,23 +620,13 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
     env = ros_env(domain)
     env['ROS_LOG_DIR'] = str(out / 'logs' / 'ros')
     state_dir = str(out / 'state')
-    overrides = {
-        'recorder': {'bag_path': str(out / 'bag')},
-        'sim_bridge': {'scenario': str(scenario_path),
-                       'params_file': str(params_path) if params_path else '',
-                       'real_time_factor': float(real_time_factor), 'session_dir': state_dir,
-                       'use_sim_time': False},
-        'contact_detector': {'thresholds': [float(v) for v in sim_params.thresholds],
-                             'debounce': int(sim_params.debounce), 'use_sim_time': True},
-        'planner': {'method': method, 'optimizer': optimizer, 'session_dir': state_dir,
-                    'use_sim_time': True, **cost_params.to_dict()},
-        'teach': {'use_sim_time': True},
-    }
     if lockstep is None:
         lockstep = sim_params.angle_noise_rad > 0 or sim_params.torque_noise_nm > 0
-    if lockstep:
-        overrides['sim_bridge']['max_lead_s'] = 0.0
-        overrides['contact_detector']['heartbeat_every'] = 1
+    specs = teaching_nodes(scenario=str(scenario_path), use_sim=True, controller=controller,
+                           params_file=str(params_path) if params_path else '', method=method,
+                           optimizer=optimizer, real_time_factor=real_time_factor,
+                           lockstep=lockstep, session_dir=state_dir, bag_path=str(out / 'bag'))
+    overrides = {spec.name: dict(spec.parameters) for spec in specs}
     for name, extra_params in (node_params or {}).items():
         if name not in overrides:
             raise SessionError(f'node_params: unknown node {name!r}; nodes: {list(NODES)}')
@@ -604,6 +636,7 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
         raise SessionError(f'respawn: unknown node(s) {unknown}; nodes: {list(NODES)}')
     procs: dict[str, _Process] = {}
     respawns: list[dict[str, Any]] = []
+    graph: dict[str, Any] = {}
     pendant: _Pendant | None = None
     success: bool | None = None
     reason = ''
@@ -624,7 +657,7 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         os.environ.pop('ROS_STATIC_PEERS', None)
         os.environ.pop('ROS_LOCALHOST_ONLY', None)
-        pendant = _Pendant(domain)
+        pendant = _Pendant(domain, controller)
         say(f'domain {domain}: starting {", ".join(NODES)}')
         for name in NODES:
             procs[name] = _Process(name, out, overrides[name], env)
@@ -636,6 +669,7 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
             pendant.spin(0.1)
         for _ in range(5):                       # let the last endpoint matches settle
             pendant.spin(0.1)
+        graph = pendant.graph()
         timing['startup_s'] = time.perf_counter() - t0
         say(f'nodes up in {timing["startup_s"]:.1f} s; publishing '
             f'{len(scenario.waypoints)} waypoints on teach_pendant/waypoints')
@@ -686,6 +720,7 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
             signal.signal(signal.SIGTERM, old_term)
     wall_s = timing.get('session_s', time.perf_counter() - (t_session or t0))
     extra = {'ros': {'domain_id': domain, 'timing_s': timing, 'bag': str(out / 'bag'),
+                     'controller': controller, 'graph': graph,
                      'real_time_factor': real_time_factor, 'lockstep': bool(lockstep),
                      'respawns': respawns,
                      'logs': {n: str(p.log) for n, p in procs.items()},

@@ -2,7 +2,8 @@
 
 ``CorrectionPlanner`` holds the contact history C and the taught path and solves for corrected
 control points; the ROS planner node wraps the same object. ``TeachingSession`` runs the loop
-in-process against anything that follows paths (the MuJoCo simulator here).
+in-process with the objects the nodes wrap (core.follower, core.monitor) against an arm behind
+a joint_trajectory_controller (the MuJoCo simulator's sim.controlled_arm here).
 """
 
 from __future__ import annotations
@@ -13,15 +14,25 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
-from contact_path_teach.core.contact import Contact, ContactDetector
+from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.costs import METHODS, CostParams, PathObjective, make_cost_contact
 from contact_path_teach.core.errors import UnreachableError
+from contact_path_teach.core.follower import (
+    FOLLOWING,
+    REACHED,
+    STOPPED,
+    FollowerParams,
+    FollowerStatus,
+    PathFollower,
+)
+from contact_path_teach.core.monitor import ContactMonitor
 from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS, optimize
 from contact_path_teach.core.path import pack_via, validate_waypoints
 from contact_path_teach.core.robot import ArmModel
-from contact_path_teach.core.trajectory import JointTrajectory, path_trajectory
+from contact_path_teach.core.trajectory import path_trajectory
 
-__all__ = ['Correction', 'CorrectionPlanner', 'Follower', 'SessionResult', 'TeachingSession']
+__all__ = ['ControlledArmLike', 'Correction', 'CorrectionPlanner', 'SessionResult',
+           'TeachingSession']
 
 
 @dataclass
@@ -105,18 +116,19 @@ class CorrectionPlanner:
         return corr
 
 
-class Follower(Protocol):
-    """What the loop needs of an arm (the simulator, or a real arm's driver)."""
+class ControlledArmLike(Protocol):
+    """What the loop needs of an arm behind a joint_trajectory_controller (the simulator's
+    ControlledArm; over ROS, a real arm's driver): trajectories in, joint samples out."""
 
-    arm: ArmModel
     dt: float
-    time: float
+    time_ns: int
+    last_sample: tuple[int, np.ndarray, np.ndarray, np.ndarray] | None
 
     def reset(self, q: np.ndarray, settle_s: float = ...) -> None: ...
 
-    def follow(self, traj: JointTrajectory, detector: ContactDetector) -> Any: ...
+    def command(self, cmd: Any) -> bool: ...
 
-    def return_to_start(self, traj: JointTrajectory, result: Any) -> Any: ...
+    def run(self, on_sample: Callable[..., None] | None = ...) -> int: ...
 
 
 @dataclass
@@ -129,72 +141,101 @@ class SessionResult:
     paths: list[np.ndarray]         # control points of every attempt, taught first
     total_sim_time_s: float
     wall_time_s: float
-    final_joint_path: np.ndarray    # (K, 6) of the last attempt as executed
+    final_joint_path: np.ndarray    # (K, n) of the last attempt as executed
     final_joint_times: np.ndarray   # (K,) [s] from the attempt's start
     max_tracking_error: float
     peak_contact_forces_n: list[float] = field(default_factory=list)
     detection_delays_ms: list[float] = field(default_factory=list)
+    follower: Any = None            # the PathFollower: attempts, stops, commands as sent
+    onsets_ns: list[int | None] = field(default_factory=list)   # per contact
 
 
 class TeachingSession:
-    """Teach -> follow -> (touch -> record -> correct -> return)* -> reach, in-process."""
+    """Teach -> follow -> (touch -> record -> correct -> return)* -> reach, in-process.
 
-    def __init__(self, follower: Follower, planner: CorrectionPlanner, detector: ContactDetector,
-                 hand_speed: float = 0.05,
+    The objects the ROS nodes wrap, wired as the graph wires them: the arm behind its
+    controller (joint samples out, trajectories in: the sim_bridge), the ContactMonitor (the
+    contact_detector), the PathFollower (the follower) and the CorrectionPlanner (the
+    planner). Each sample goes to the follower, then to the monitor; a contact goes to the
+    follower (it stops the arm at once) and to the planner, whose corrected points the
+    follower follows once it is back at the start.
+    """
+
+    def __init__(self, arm: ControlledArmLike, planner: CorrectionPlanner,
+                 monitor: ContactMonitor, follower_params: FollowerParams | None = None,
                  on_event: Callable[[str, dict[str, Any]], None] | None = None) -> None:
-        self.follower = follower
+        self.arm = arm
         self.planner = planner
-        self.detector = detector
-        self.hand_speed = hand_speed
+        self.monitor = monitor
+        self.follower_params = follower_params or FollowerParams()
         self.on_event = on_event or (lambda kind, info: None)
 
     def run(self) -> SessionResult:
         t_wall = time.perf_counter()
-        fol, plan = self.follower, self.planner
-        fol.reset(plan.q_start)
+        arm, plan, monitor = self.arm, self.planner, self.monitor
+        arm.reset(plan.q_start)
         paths = [plan.points.copy()]
-        peaks: list[float] = []
-        delays: list[float] = []
-        max_err = 0.0
-        success, reason = False, ''
-        result = None
-        attempts = 0
-        while True:
-            attempts += 1
-            try:
-                traj = path_trajectory(fol.arm, plan.points, self.hand_speed, fol.dt,
-                                       plan.q_start)
-            except UnreachableError as exc:
-                reason = f'attempt {attempts}: {exc}'
-                break
-            t_attempt = fol.time
-            self.on_event('follow', {'attempt': attempts, 'sim_time_s': fol.time})
-            result = fol.follow(traj, self.detector)
-            result.t_log = result.t_log - t_attempt
-            max_err = max(max_err, result.max_tracking_error)
-            peaks.append(result.peak_contact_force_n)
-            if result.reached:
-                success, reason = True, f'goal reached without contact on attempt {attempts}'
-                self.on_event('reached', {'attempt': attempts, 'sim_time_s': fol.time})
-                break
-            if result.contact is None:
-                reason = f'attempt {attempts}: stopped short of the goal without a contact'
-                break
-            contact = result.contact
-            if result.first_touch_s is not None:
-                delays.append((contact.sim_time_s - result.first_touch_s) * 1e3)
-            self.on_event('contact', {'attempt': attempts, 'contact': contact})
+        onsets: list[int | None] = []
+        outcome: dict[str, Any] = {}
+
+        def on_status(status: FollowerStatus) -> None:
+            if status.state == FOLLOWING:
+                if status.progress == 0.0:            # an attempt begins (not its progress)
+                    monitor.arm_attempt(status.stamp_ns)
+                    self.on_event('follow', {'attempt': status.attempt,
+                                             'sim_time_s': status.stamp_ns * 1e-9})
+            else:
+                monitor.disarm()
+                if status.state == REACHED:
+                    outcome.update(success=True, reason='goal reached without contact on '
+                                   f'attempt {status.attempt}')
+                    self.on_event('reached', {'attempt': status.attempt,
+                                              'sim_time_s': status.stamp_ns * 1e-9})
+                elif status.state == STOPPED and status.progress >= 1.0:
+                    outcome.update(success=False, reason=f'attempt {status.attempt}: stopped '
+                                   'short of the goal without a contact')
+
+        follower = PathFollower(plan.arm, arm.dt, self.follower_params, send=arm.command,
+                                on_status=on_status)
+
+        def on_sample(stamp: int, q: np.ndarray, qd: np.ndarray, tau_s: np.ndarray) -> None:
+            follower.on_joint_state(stamp, q)
+            contact = monitor.update(stamp, q, qd, tau_s)
+            if contact is None:
+                return
+            onsets.append(monitor.onset_ns)
+            follower.on_contact(stamp, contact.theta, monitor.onset_ns)
+            self.on_event('contact', {'attempt': follower.attempt, 'contact': contact})
             if plan.cap_reached:
                 plan.contacts.append(contact)
-                reason = f'cap of {plan.params.max_corrections} corrections reached'
-                break
+                outcome.update(success=False,
+                               reason=f'cap of {plan.params.max_corrections} corrections '
+                               'reached')
+                return
             corr = plan.add_contact(contact)
             paths.append(plan.points.copy())
-            self.on_event('correction', {'attempt': attempts, 'correction': corr,
+            self.on_event('correction', {'attempt': follower.attempt, 'correction': corr,
                                          'index': len(plan.corrections)})
-            fol.return_to_start(traj, result)
-        q_path = result.q_log if result is not None else np.zeros((0, 6))
-        t_path = result.t_log if result is not None else np.zeros(0)
-        return SessionResult(success, reason, list(plan.corrections), list(plan.contacts),
-                             attempts, paths, fol.time, time.perf_counter() - t_wall, q_path,
-                             t_path, max_err, peaks, delays)
+            follower.on_points(plan.points)
+
+        stamp, q0, _, _ = arm.last_sample
+        follower.on_joint_state(stamp, q0)
+        try:
+            follower.on_points(plan.points)
+            while not outcome and arm.run(on_sample):
+                pass
+        except UnreachableError as exc:
+            outcome.update(success=False, reason=f'attempt {follower.attempt + 1}: {exc}')
+        if not outcome:
+            outcome.update(success=False, reason=f'attempt {follower.attempt}: the arm stopped '
+                           f'({follower.phase}) with nothing more to do')
+        records = follower.attempts
+        last = records[-1] if records else None
+        q_path = np.array(last.q_log) if last is not None and last.q_log else \
+            np.zeros((0, len(plan.q_start)))
+        t_path = np.array(last.t_log) if last is not None else np.zeros(0)
+        max_err = max((r.max_tracking_error for r in records), default=0.0)
+        return SessionResult(bool(outcome['success']), outcome['reason'],
+                             list(plan.corrections), list(plan.contacts), follower.attempt,
+                             paths, arm.time_ns * 1e-9, time.perf_counter() - t_wall, q_path,
+                             t_path, max_err, follower=follower, onsets_ns=onsets)

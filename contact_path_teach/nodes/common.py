@@ -29,12 +29,13 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from contact_path_teach.core.contact import Contact
+from contact_path_teach.core.controller import TrajectoryCommand
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.robot import ArmModel
 
 __all__ = ['CONTACT_HISTORY_DEPTH', 'FRAME_ID', 'TOOL_DOWN_QUATERNION', 'Allowed',
            'JointStateReader', 'MessageError', 'ParameterRangeError', 'arm_from_description',
-           'arm_from_description_message',
+           'arm_from_description_message', 'command_to_message', 'message_to_command',
            'check_parameter', 'contact_to_event',
            'declare', 'event_to_contact', 'float_array', 'flush_publishers', 'latched_qos',
            'ns_to_stamp', 'points_to_pose_array', 'pose_array_to_points', 'reliable_qos',
@@ -230,8 +231,9 @@ class JointStateReader:
     cached per distinct name list (at 1 kHz the names rarely change).
     """
 
-    def __init__(self, joint_names: Sequence[str]) -> None:
+    def __init__(self, joint_names: Sequence[str], need_effort: bool = True) -> None:
         self.joint_names = tuple(joint_names)
+        self.need_effort = need_effort
         self._names: tuple[str, ...] | None = None
         self._index: np.ndarray | None = None
 
@@ -256,14 +258,14 @@ class JointStateReader:
             raise MessageError('no joint names (name is empty): joints are matched by name')
         for field_name, values, may_be_empty in (('position', msg.position, False),
                                                  ('velocity', msg.velocity, True),
-                                                 ('effort', msg.effort, False)):
+                                                 ('effort', msg.effort, not self.need_effort)):
             if len(values) != n and not (may_be_empty and len(values) == 0):
                 raise MessageError(f'{n} joint names but {len(values)} {field_name} value(s)'
                                    + (' (effort = measured joint torque is needed)'
                                       if field_name == 'effort' else ''))
         index = self._index_of(names)
         theta = np.asarray(msg.position, float)[index]
-        tau_s = np.asarray(msg.effort, float)[index]
+        tau_s = np.asarray(msg.effort, float)[index] if len(msg.effort) else None
         dtheta = np.asarray(msg.velocity, float)[index] if len(msg.velocity) else None
         for field_name, values in (('position', theta), ('velocity', dtheta),
                                    ('effort', tau_s)):
@@ -294,6 +296,59 @@ def arm_from_description_message(node: Any, msg: Any) -> ArmModel | None:
     except ContactPathTeachError as exc:
         node.get_logger().error(f'cannot use robot_description: {exc}')
         return None
+
+
+# --- trajectories ------------------------------------------------------------------------------
+def _duration_ns(d: Any) -> int:
+    return int(d.sec) * 1_000_000_000 + int(d.nanosec)
+
+
+def command_to_message(cmd: TrajectoryCommand, msg_type: type | None = None,
+                       frame_id: str = '') -> Any:
+    """trajectory_msgs/JointTrajectory of a TrajectoryCommand (header.stamp = its start)."""
+    from builtin_interfaces.msg import Duration
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    msg = (msg_type or JointTrajectory)()
+    msg.header.stamp = ns_to_stamp(cmd.start_ns)
+    msg.header.frame_id = frame_id
+    msg.joint_names = list(cmd.joint_names)
+    points = []
+    for k, t in enumerate(cmd.times_ns):
+        p = JointTrajectoryPoint()
+        p.positions = float_array(cmd.positions[k])
+        if cmd.velocities is not None:
+            p.velocities = float_array(cmd.velocities[k])
+        if cmd.accelerations is not None:
+            p.accelerations = float_array(cmd.accelerations[k])
+        t = int(t)
+        p.time_from_start = Duration(sec=t // 1_000_000_000, nanosec=t % 1_000_000_000)
+        points.append(p)
+    msg.points = points
+    return msg
+
+
+def message_to_command(msg: Any) -> TrajectoryCommand:
+    """TrajectoryCommand of a trajectory_msgs/JointTrajectory, or MessageError naming what in
+    it cannot be one (per-point array lengths, a field given on some points only, NaN)."""
+    names = tuple(msg.joint_names)
+    n = len(names)
+    k = len(msg.points)
+    times = np.array([_duration_ns(p.time_from_start) for p in msg.points], dtype=np.int64)
+    fields_out: dict[str, np.ndarray | None] = {}
+    for field_name in ('positions', 'velocities', 'accelerations'):
+        lengths = [len(getattr(p, field_name)) for p in msg.points]
+        if field_name != 'positions' and all(length == 0 for length in lengths):
+            fields_out[field_name] = None
+            continue
+        bad = next((i for i, length in enumerate(lengths) if length != n), None)
+        if bad is not None:
+            raise MessageError(f'{n} joint names but {lengths[bad]} {field_name} at point #{bad}')
+        values = np.array([getattr(p, field_name) for p in msg.points], float).reshape(k, n)
+        if not np.all(np.isfinite(values)):
+            raise MessageError(f'{field_name} of the trajectory are not finite')
+        fields_out[field_name] = values
+    return TrajectoryCommand(names, times, fields_out['positions'], fields_out['velocities'],
+                             fields_out['accelerations'], stamp_to_ns(msg.header.stamp))
 
 
 # --- contacts ----------------------------------------------------------------------------------

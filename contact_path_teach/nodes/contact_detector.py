@@ -1,13 +1,15 @@
-"""contact_detector: contacts from ``joint_states`` alone (core ContactTorque, ContactDetector,
-classify_contact).
+"""contact_detector: contacts from ``joint_states`` alone (core ContactMonitor: ContactTorque,
+ContactDetector, classify_contact, as the in-process loop uses them).
 
-Per sample: tau_c from (position, velocity, effort) by the core's ContactTorque (``estimator``
-``gravity``: Eq. 1, effort - tau_g(position); ``inverse_dynamics``: effort - RNEA with the
-acceleration from successive velocities), threshold + debounce; on the sample
-that confirms a contact, its part and link are classified and a ContactEvent carrying that
-sample's theta, tau_c, tau_s and stamp is published. The arm model (kinematics, gravity, held
-object) comes from ``robot_description``; nothing here knows of the simulator, so the node runs
-unchanged on a real arm's ``joint_states`` (joints matched by name).
+Per sample: tau_c from (position, velocity, effort x ``effort_gain``) by the core's
+ContactTorque (``estimator`` ``gravity``: Eq. 1, effort - tau_g(position);
+``inverse_dynamics``: effort - RNEA with the acceleration from successive velocities),
+threshold + debounce; on the sample that confirms a contact, its part and link are classified
+and a ContactEvent carrying that sample's theta, tau_c, tau_s and stamp (and in ``onset`` the
+stamp of the run's first sample over the thresholds) is published. The arm model
+(kinematics, gravity, held object) comes from ``robot_description``; nothing here knows of the
+simulator, so the node runs unchanged on a real arm's ``joint_states`` (joints matched by
+name).
 
 Arming: with ``require_follow_state`` the detector watches only while ``follow_state`` is
 FOLLOWING, from the first sample after that state's stamp (samples that arrive before the state
@@ -16,8 +18,13 @@ in-process loop starts a new ContactTorque and resets its detector for every att
 it, it re-arms once |tau_c| is back under the thresholds.
 
 ``contact_detector/heartbeat`` (sensor_msgs/TimeReference, time_ref = stamp of the newest
-sample processed, source ``contact`` when that sample confirmed a contact) lets a simulator
-that runs faster than real time wait for the detector, and stop on the very sample.
+sample dealt with) lets a simulator that runs faster than real time wait for the detector. A
+sample over the thresholds is dealt with once its run ends below them or, if it confirmed a
+contact, once ``follow_state`` says the follower has stopped the arm (STOPPED): until then the
+heartbeat stays at the sample before the run, so a paced simulator runs at most its
+``max_lead_s`` past the first sample over the thresholds before the stop reaches it (README,
+latency budget). With ``hold_while_pending`` false (lockstep) only the confirming sample
+waits for the stop.
 """
 
 from __future__ import annotations
@@ -32,14 +39,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState, TimeReference
 from std_msgs.msg import String
 
-from contact_path_teach.core.contact import (
-    ESTIMATORS,
-    PART_OBJECT,
-    Contact,
-    ContactDetector,
-    ContactTorque,
-    classify_contact,
-)
+from contact_path_teach.core.contact import ESTIMATORS
+from contact_path_teach.core.monitor import ContactMonitor
 from contact_path_teach.nodes.common import (
     CONTACT_HISTORY_DEPTH,
     FRAME_ID,
@@ -82,31 +83,43 @@ class ContactDetectorNode(Node):
                             f'tau_c estimate, one of {list(ESTIMATORS)}: gravity = Eq. 1, '
                             'inverse_dynamics also removes M(q) ddq + C(q, dq) dq [-]',
                             allowed=Allowed(choices=ESTIMATORS))
-        self.hb_every = declare(self, 'heartbeat_every', 10,
-                                'report the newest processed sample on '
+        self.hb_every = declare(self, 'heartbeat_every', 5,
+                                'report the newest sample dealt with on '
                                 'contact_detector/heartbeat every n samples [samples]',
                                 allowed=Allowed(low=1, high=1000))
+        self.hold_pending = declare(self, 'hold_while_pending', True,
+                                    'a sample over the thresholds is dealt with only once its '
+                                    'run ends or its contact is stopped: the heartbeat stays '
+                                    'before it meanwhile [bool] (needs the simulator max_lead_s '
+                                    '>= debounce samples; false for lockstep)')
         self.use_follow = declare(self, 'require_follow_state', True,
                                   'detect only while follow_state is FOLLOWING, one event per '
                                   'attempt [bool]; false: always, re-arming when |tau_c| is '
                                   'under the thresholds again')
+        gain = declare(self, 'effort_gain', [1.0],
+                       'joint torque per unit of joint_states.effort, one per joint or one for '
+                       'all [N m per unit]: 1 where effort is a torque (simulator, Franka tau_J); '
+                       'a current-to-torque constant where it is a motor current (UR: A)',
+                       allowed=Allowed(low=0.0, low_open=True))
         self.frame_id = declare(self, 'frame_id', FRAME_ID, 'frame of contact estimates [-]')
-        self.detector = ContactDetector(np.asarray(thresholds, float), debounce)
+        self.thresholds = np.asarray(thresholds, float)
+        self.debounce = int(debounce)
+        self.effort_gain = np.asarray(gain, float)
         self.estimator = estimator
-        self.residual: ContactTorque | None = None
+        self.monitor: ContactMonitor | None = None
         self.arm = None
-        self.holds_object = False
         self.reader: JointStateReader | None = None
         self.rejected = 0                          # malformed joint_states messages
         self._last_rejection = ('', 0.0)
-        self._armed = not self.use_follow
-        self._armed_from = -1
         self._following = False
         self._attempt = 0
-        self._fired = False
         self._contacts = 0
         self._samples = 0
-        self._buffer: deque = deque(maxlen=5000)   # (stamp_ns, theta, tau_s) while disarmed
+        self._processed_ns = 0                     # newest sample dealt with
+        self._newest_ns = 0                        # newest sample received
+        self._gate_ns: int | None = None           # contact sample the arm is not stopped for
+        self._held = False                         # the heartbeat is being held back
+        self._buffer: deque = deque(maxlen=5000)   # samples while disarmed, for the next arming
         self._warned: set[str] = set()
 
         # latched, the whole history: a planner restarted mid-session gets every contact again
@@ -135,37 +148,46 @@ class ContactDetectorNode(Node):
         arm = arm_from_description_message(self, msg)
         if arm is None:
             return
+        if self.effort_gain.size not in (1, len(arm.joint_names)):
+            self.get_logger().error(f'effort_gain has {self.effort_gain.size} values; the arm '
+                                    f'has {len(arm.joint_names)} joints: one, or one per joint')
+            return
         self.arm = arm
-        self.residual = ContactTorque(arm, self.estimator)
-        self.holds_object = arm.held_object_length > 0
+        self.monitor = ContactMonitor(arm, self.thresholds, self.debounce, self.estimator,
+                                      one_per_attempt=self.use_follow)
         self.reader = JointStateReader(arm.joint_names)
         self.get_logger().info(f'arm model: joints {arm.joint_names}, holds object: '
-                               f'{self.holds_object}')
+                               f'{self.monitor.holds_object}')
 
     def _on_follow_state(self, msg: FollowState) -> None:
         if not self.use_follow:
             return
         if msg.state != FollowState.FOLLOWING:
             self._following = False
-            self._armed = False
+            if self.monitor is not None:
+                self.monitor.disarm()
+            if self._gate_ns is not None and stamp_to_ns(msg.header.stamp) >= self._gate_ns:
+                # the arm is stopped: the samples since the contact need nothing more
+                self._gate_ns = None
+                self._deal(force=True)
             return
         if self._following and msg.attempt == self._attempt:
             return                               # progress of the attempt already armed
         self._following = True
         self._attempt = msg.attempt
+        self._gate_ns = None
         if msg.attempt <= 1:
             self._contacts = 0                   # a new session
-        self._armed_from = stamp_to_ns(msg.header.stamp)
-        self._armed = True
-        self._fired = False
-        self.detector.reset()
-        if self.residual is not None:
-            self.residual.reset()
-        replay = [s for s in self._buffer if s[0] > self._armed_from]
+        if self.monitor is None:
+            return
+        armed_from = stamp_to_ns(msg.header.stamp)
+        self.monitor.arm_attempt(armed_from)
+        replay = [s for s in self._buffer if s[0] > armed_from]
         self._buffer.clear()
         for sample in replay:
-            if self._armed and self._process(*sample):
-                self._heartbeat(sample[0], contact=True)
+            if self.monitor.armed:
+                self._process(*sample)
+        self._deal()
 
     def _on_joint_state(self, msg: JointState) -> None:
         stamp = stamp_to_ns(msg.header.stamp)
@@ -173,21 +195,30 @@ class ContactDetectorNode(Node):
         if sample is None:
             return                               # nothing changes, not even the heartbeat
         self._samples += 1
-        fired = False
-        if self._armed:
-            fired = self._process(*sample)
+        self._newest_ns = max(self._newest_ns, stamp)
+        if self.monitor.armed:
+            self._process(*sample)
         elif self.use_follow:
             self._buffer.append(sample)
-        if fired or self._samples % self.hb_every == 0:
-            self._heartbeat(stamp, fired)
+        self._deal()
 
-    def _heartbeat(self, stamp: int, contact: bool) -> None:
-        """time_ref = newest sample processed; source 'contact' if that sample confirmed one."""
-        hb = TimeReference()
-        hb.header.stamp = ns_to_stamp(stamp)
-        hb.time_ref = hb.header.stamp
-        hb.source = 'contact' if contact else 'joint_states'
-        self.hb_pub.publish(hb)
+    def _deal(self, force: bool = False) -> None:
+        """Every sample received is dealt with unless a contact is not stopped yet (``_gate``)
+        or a run over the thresholds is pending (``hold_while_pending``); the heartbeat says
+        so every ``heartbeat_every`` samples, and at once when a hold ends."""
+        held = self._gate_ns is not None or \
+            (self.hold_pending and self.monitor is not None and self.monitor.pending)
+        if held:
+            self._held = True
+            return
+        self._processed_ns = max(self._processed_ns, self._newest_ns)
+        if force or self._held or self._samples % self.hb_every == 0:
+            self._held = False
+            hb = TimeReference()
+            hb.header.stamp = ns_to_stamp(self._processed_ns)
+            hb.time_ref = hb.header.stamp
+            hb.source = 'joint_states'
+            self.hb_pub.publish(hb)
 
     def _unpack(self, msg: JointState, stamp: int
                 ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray] | None:
@@ -196,7 +227,7 @@ class ContactDetectorNode(Node):
         A malformed message (nodes.common.JointStateReader) is rejected whole and logged
         with the reason (at most once a second per reason, at 1 kHz); it changes nothing.
         """
-        if self.arm is None:
+        if self.monitor is None:
             self._warn_once('arm', 'joint_states before robot_description: not checked')
             return None
         try:
@@ -210,7 +241,7 @@ class ContactDetectorNode(Node):
                 self._warn_once('velocity', 'joint_states without velocity: inverse dynamics '
                                 'with zero velocity (= gravity only)')
             dtheta = np.zeros(len(theta))
-        return stamp, theta, dtheta, tau_s
+        return stamp, theta, dtheta, tau_s * self.effort_gain
 
     def _log_rejection(self, reason: str) -> None:
         now = time.monotonic()
@@ -223,30 +254,22 @@ class ContactDetectorNode(Node):
     def _process(self, stamp: int, theta: np.ndarray, dtheta: np.ndarray,
                  tau_s: np.ndarray) -> bool:
         """Feeds one sample; True if it confirmed a contact (its event is published)."""
-        if stamp <= self._armed_from and self.use_follow:
+        monitor = self.monitor
+        contact = monitor.update(stamp, theta, dtheta, tau_s)
+        if contact is None:
             return False
-        tau_c = self.residual.update(stamp * 1e-9, theta, dtheta, tau_s)   # Eq. 1 (+ inertia)
-        if not self.detector.update(tau_c):
-            if not self.use_follow and self._fired and \
-                    np.all(np.abs(tau_c) <= self.detector.thresholds):
-                self._fired = False                                    # free again: re-arm
-            return False
-        if self._fired:
-            return False
-        arm = self.arm
-        est = classify_contact(arm, theta, tau_c, self.holds_object)    # as ArmSimulator does
-        name = 'held_object' if est.part == PART_OBJECT else arm.link_names[est.link_index - 1]
-        contact = Contact(theta.copy(), tau_c.copy(), tau_s.copy(), est.part, est.link_index,
-                          name, est.position, est.force, stamp * 1e-9)
         self._contacts += 1
-        self._fired = True
         if self.use_follow:
-            self._armed = False                  # one event per attempt
-        self.event_pub.publish(contact_to_event(contact, ContactEvent, self._contacts,
-                                                arm.joint_names, stamp, self.frame_id))
+            self._gate_ns = stamp                # dealt with once the follower stopped the arm
+        event = contact_to_event(contact, ContactEvent, self._contacts, self.arm.joint_names,
+                                 stamp, self.frame_id)
+        event.onset = ns_to_stamp(monitor.onset_ns if monitor.onset_ns is not None else stamp)
+        self.event_pub.publish(event)
+        onset = (stamp - monitor.onset_ns) * 1e-6 if monitor.onset_ns is not None else 0.0
         self.get_logger().info(
-            f'contact {self._contacts} at {stamp * 1e-9:.3f} s: {est.part} ({name}, link '
-            f'{est.link_index}), |tau_c| {np.round(np.abs(tau_c), 2).tolist()} N m')
+            f'contact {self._contacts} at {stamp * 1e-9:.3f} s ({onset:.0f} ms after the first '
+            f'sample over the thresholds): {contact.part} ({contact.link_name}, link '
+            f'{contact.link_index}), |tau_c| {np.round(np.abs(contact.tau), 2).tolist()} N m')
         return True
 
 

@@ -33,7 +33,7 @@ from contact_path_teach.nodes.common import (
     serve_endpoints,
 )
 
-__all__ = ['SESSION_TOPICS', 'RecorderNode', 'main']
+__all__ = ['COMMAND_TOPIC', 'SESSION_TOPICS', 'RecorderNode', 'main']
 
 # topic (as subscribed: relative unless absolute) -> (type, how it is published)
 SESSION_TOPICS: dict[str, tuple[str, str]] = {
@@ -53,7 +53,10 @@ SESSION_TOPICS: dict[str, tuple[str, str]] = {
     'teach_pendant/pending': ('geometry_msgs/msg/PoseArray', 'transient_local'),
     'teach/rejections': ('std_msgs/msg/String', 'reliable'),
     'sim/ground_truth': ('std_msgs/msg/String', 'reliable'),
+    'follower/final_trajectory': ('trajectory_msgs/msg/JointTrajectory', 'transient_local'),
 }
+# the commands the follower sends: <controller>/joint_trajectory (parameter controller)
+COMMAND_TOPIC = ('trajectory_msgs/msg/JointTrajectory', 'reliable')
 
 
 def _message_class(msgtype: str) -> type:
@@ -71,6 +74,9 @@ class RecorderNode(Node):
                            'session_<date>_<time> in the working directory')
         topics = declare(self, 'topics', list(SESSION_TOPICS),
                          f'topics to record, from {list(SESSION_TOPICS)} [-]')
+        controller = declare(self, 'controller', 'joint_trajectory_controller',
+                             'the arm controller whose <controller>/joint_trajectory (the '
+                             "follower's commands) is recorded too; '' = not recorded [-]")
         depth = declare(self, 'queue_depth', 20000,
                         'subscription queue of the streams, so bursts are not dropped '
                         '[messages]', allowed=Allowed(low=1, high=1_000_000))
@@ -92,8 +98,12 @@ class RecorderNode(Node):
         self._names: dict[str, str] = {}
         self._subs: dict[str, Any] = {}
         self.lost: dict[str, int] = {}
+        known = dict(SESSION_TOPICS)
+        if controller:
+            known[f'{controller}/joint_trajectory'] = COMMAND_TOPIC
+            topics = [*topics, f'{controller}/joint_trajectory']
         for topic in topics:
-            msgtype, qos = SESSION_TOPICS[topic]
+            msgtype, qos = known[topic]
             # latched streams too (follow_state) need the deep queue, not only the latest
             profile = latched_qos(depth) if qos == 'transient_local' else reliable_qos(depth)
             events = SubscriptionEventCallbacks(

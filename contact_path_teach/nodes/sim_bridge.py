@@ -1,52 +1,58 @@
-"""sim_bridge: the MuJoCo arm (core ArmSimulator) as a ROS 2 node.
+"""sim_bridge: the MuJoCo arm behind the interfaces a ros2_control arm offers.
 
-Follows the ``control_points`` it is given, stops on a ``contact_events`` message, returns to
-the start along the executed path and follows again when new points arrive (method.md
-section 6 on the arm's side). Publishes what a real arm's driver would (``joint_states`` with
-effort = measured joint torque, ``follow_state``) plus what only a simulator can
-(``/clock``, ``robot_description`` = the scene MJCF, ``sim/ground_truth``).
+What a real arm's driver with a ``joint_state_broadcaster`` and a
+``joint_trajectory_controller`` offers, and nothing of our method: ``joint_states``
+(position rad, velocity rad/s, effort = measured joint torque N m; one sample per 1 ms step)
+and the controller's topic ``<controller>/joint_trajectory`` (trajectory_msgs/JointTrajectory:
+joints matched by name, points interpolated in time, rejected as the Jazzy controller rejects;
+core.controller says how). It knows nothing of control points or contacts: the follower node
+drives it, as it drives a real arm. Only a simulator has the extras: ``/clock``,
+``robot_description`` (the scene MJCF), ``sim/ground_truth`` (MuJoCo's contact list at every
+step with an arm-scene contact, JSON, for reports only).
 
-Threads: the simulator runs in a worker thread; the executor spins in the main thread. The
-worker's per-sample hook publishes and checks a stop flag the contact callback sets.
+Time: the simulation steps only while the controller has trajectory points ahead and then
+waits, time standing still, for the next trajectory (``pause_when_idle``), republishing its
+newest sample every ``idle_publish_s`` of wall time so a follower started later sees where the
+arm is. Flow control (``max_lead_s``): the contact_detector reports on
+``contact_detector/heartbeat`` the newest sample it has dealt with (a contact only once the arm
+is stopped); the simulator never runs more than ``max_lead_s`` of sim time ahead of it, so no
+sample is lost when it runs faster than real time, and a stop reaches it within
+``max_lead_s`` of the confirming sample (README, latency budget).
 
-Flow control (``max_lead_s``): the contact_detector reports on ``contact_detector/heartbeat``
-the stamp of the newest sample it has processed; the simulator never runs more than
-``max_lead_s`` of sim time ahead of it, so no sample is lost when the sim runs faster than real
-time and a stop comes at most ``max_lead_s`` (plus transport) after the confirming sample.
+Threads: the simulator runs in a worker thread; the executor spins in the main thread and
+queues the trajectories that arrive, which the worker hands to the controller between steps.
 """
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import asdict
 import json
 from pathlib import Path
+import queue
 import tempfile
 import threading
 import time
 import traceback
 from typing import Any
 
-from contact_path_teach_msgs.msg import ContactEvent, FollowState
-from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, TimeReference
 from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory
 
-from contact_path_teach.core.contact import ContactDetector
-from contact_path_teach.core.errors import ContactPathTeachError, UnreachableError
-from contact_path_teach.core.trajectory import JointTrajectory, path_trajectory
+from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.nodes.common import (
     FRAME_ID,
     Allowed,
+    MessageError,
     declare,
     float_array,
     latched_qos,
+    message_to_command,
     ns_to_stamp,
-    pose_array_to_points,
     reliable_qos,
     run_node,
     serve_endpoints,
@@ -56,15 +62,14 @@ from contact_path_teach.nodes.common import (
 )
 from contact_path_teach.runner import load_params
 from contact_path_teach.scenarios import load_scenario
-from contact_path_teach.sim.arm_sim import ArmSimulator, FollowResult
+from contact_path_teach.sim.arm_sim import ArmSimulator
+from contact_path_teach.sim.controlled_arm import ControlledArm
 
-__all__ = ['SimBridge', 'main']
+__all__ = ['DEFAULT_CONTROLLER', 'SimBridge', 'main']
 
-STATE_NAMES = {FollowState.IDLE: 'IDLE', FollowState.FOLLOWING: 'FOLLOWING',
-               FollowState.STOPPED: 'STOPPED', FollowState.RETURNING: 'RETURNING',
-               FollowState.REACHED: 'REACHED'}
-
-
+# ros2_controllers' generic name; the UR driver's is scaled_joint_trajectory_controller,
+# franka_ros2's fr3_arm_controller (README, On a real arm)
+DEFAULT_CONTROLLER = 'joint_trajectory_controller'
 RTF_ALLOWED = Allowed(low=0.0, high=100.0)
 
 
@@ -81,8 +86,20 @@ class SimBridge(Node):
         scenario_path = declare(self, 'scenario', '',
                                 'path of the scenario YAML (scene, obstacles, held object)')
         params_file = declare(self, 'params_file', '',
-                              'teaching.yaml with the sim: section (follower gains, speeds, '
-                              'settle time); empty = the package config/teaching.yaml')
+                              'teaching.yaml with the sim: section (joint PD gains, sensors); '
+                              'empty = the package config/teaching.yaml')
+        self.controller_name = declare(self, 'controller', DEFAULT_CONTROLLER,
+                                       'name of the joint_trajectory_controller: its topic is '
+                                       '<controller>/joint_trajectory [-]')
+        joint_names = declare(self, 'joint_names', [''],
+                              'joint names on joint_states and the controller, one per model '
+                              "joint in any order; [''] = the model's [-]")
+        initial = declare(self, 'initial_positions', [0.0],
+                          'joint angles the arm starts at, in joint_names order [rad]; [0.0] '
+                          "= the tool-down IK of the scenario's first waypoint")
+        self.settle_s = declare(self, 'settle_s', 0.2,
+                                'hold at the initial position before anything is published [s]',
+                                allowed=Allowed(low=0.0, high=10.0))
         self.rtf = declare(self, 'real_time_factor', 1.0,
                            'sim seconds per wall second [1]; 0 = as fast as possible',
                            read_only=False, allowed=RTF_ALLOWED)
@@ -93,17 +110,30 @@ class SimBridge(Node):
         self.clock_every = declare(self, 'clock_every', 10,
                                    'publish /clock every n simulation steps [steps]',
                                    allowed=Allowed(low=1, high=1000))
-        self.state_every = declare(self, 'follow_state_every', 100,
-                                   'follow_state progress while following every n steps '
-                                   '[steps]', allowed=Allowed(low=1, high=100000))
+        self.pause_when_idle = declare(self, 'pause_when_idle', True,
+                                       'stop the simulated time while the controller only holds '
+                                       '(no trajectory point ahead) [bool]; false: step on, as '
+                                       'a real arm does')
+        self.idle_publish_s = declare(self, 'idle_publish_s', 0.5,
+                                      'while paused, republish the newest joint_states sample '
+                                      'every this much wall time [s]',
+                                      allowed=Allowed(low=0.01, high=60.0))
+        allow_end = declare(self, 'allow_nonzero_velocity_at_trajectory_end', False,
+                            "the controller accepts a last point that moves (Jazzy's JTC: "
+                            'false) [bool]')
+        empty_holds = declare(self, 'empty_trajectory_holds', False,
+                              'an empty trajectory holds the measured position (ROS 1 and '
+                              'ros2_controllers before #902); false: it is discarded, as '
+                              "Jazzy's JTC does [bool]")
         self.flow_control = declare(self, 'flow_control', True,
                                     'wait for the contact_detector (when one publishes '
                                     'contact_detector/heartbeat) so no sample is lost [bool]')
         self.lead_ns = int(round(declare(
-            self, 'max_lead_s', 0.03,
+            self, 'max_lead_s', 0.01,
             'flow control: largest sim time the simulator runs ahead of the newest sample the '
-            'contact_detector reported processed [s]; 0 = lockstep (stop on the very sample '
-            'of a contact, exact also with sensor noise; needs heartbeat_every 1)',
+            'contact_detector reported dealt with [s]: the stop comes at most this long after '
+            'the first sample over the thresholds; at least the debounce and heartbeat_every '
+            'samples; 0 = lockstep (heartbeat_every 1, hold_while_pending false)',
             allowed=Allowed(low=0.0, high=10.0)) * 1e9))
         self.lead_timeout = declare(self, 'lead_timeout_s', 5.0,
                                     'wall time to wait for the contact_detector before '
@@ -111,7 +141,7 @@ class SimBridge(Node):
                                     allowed=Allowed(low=0.0, low_open=True, high=3600.0))
         self.frame_id = declare(self, 'frame_id', FRAME_ID, 'frame of the scene (world) [-]')
         session_dir = declare(self, 'session_dir', '',
-                              'folder for sim_state.json (ground truth, executed path) and '
+                              'folder for sim_state.json (controller log, ground truth) and '
                               'scene.xml; empty = none')
         if not scenario_path:
             raise ContactPathTeachError('parameter scenario is required (a scenario YAML)')
@@ -121,57 +151,56 @@ class SimBridge(Node):
         self._tmp = None if session_dir else tempfile.TemporaryDirectory(prefix='sim_bridge_')
         scene = Path(session_dir or self._tmp.name) / 'scene.xml'
         self.sim = ArmSimulator(self.scenario, self.sim_params, scene_path=scene)
-        self.joint_names = list(self.sim.arm.joint_names)
+        names = [n for n in joint_names if n] or list(self.sim.arm.joint_names)
+        try:
+            self.arm = ControlledArm(self.sim, names, allow_end, empty_holds)
+        except ValueError as exc:
+            raise ContactPathTeachError(f'parameter joint_names: {exc}') from None
+        self.joint_names = list(self.arm.joint_names)
+        if initial == [0.0]:
+            self.q0 = self.sim.arm.ik_tool_down(self.scenario.waypoints[0])[0]
+        elif len(initial) != len(names):
+            raise ContactPathTeachError(f'parameter initial_positions: {len(initial)} values '
+                                        f'for {len(names)} joints')
+        else:
+            model = list(self.sim.arm.joint_names)
+            self.q0 = np.array([initial[names.index(n)] for n in model], float)
+        self._model_index = np.array([list(self.sim.arm.joint_names).index(n)
+                                      for n in self.joint_names])
         self.add_on_set_parameters_callback(self._on_params)
 
-        # publishers
         # deep histories: a reliable reader that falls behind (the recorder on a busy machine)
         # gets resent what it missed instead of losing it (10 s of samples at 1 kHz)
         self.js_pub = self.create_publisher(JointState, 'joint_states', reliable_qos(10000))
         self.clock_pub = self.create_publisher(Clock, '/clock', reliable_qos(2000))
         self.desc_pub = self.create_publisher(String, 'robot_description', latched_qos())
-        # latched: a node (re)started mid-session learns what the arm is doing now
-        self.state_pub = self.create_publisher(FollowState, 'follow_state', latched_qos(500))
-        self.truth_pub = self.create_publisher(String, 'sim/ground_truth', reliable_qos(10))
-        # subscriptions
-        self.create_subscription(PoseArray, 'control_points', self._on_points, latched_qos())
-        self.create_subscription(ContactEvent, 'contact_events', self._on_contact,
+        self.truth_pub = self.create_publisher(String, 'sim/ground_truth', reliable_qos(2000))
+        self.command_topic = f'{self.controller_name}/joint_trajectory'
+        # as the JTC subscribes (SystemDefaultsQoS: reliable, volatile, depth 10)
+        self.create_subscription(JointTrajectory, self.command_topic, self._on_trajectory,
                                  reliable_qos(10))
         self.ack_sub = self.create_subscription(TimeReference, 'contact_detector/heartbeat',
                                                 self._on_ack, reliable_qos(100))
 
-        self._lock = threading.Lock()
+        self._commands: queue.SimpleQueue = queue.SimpleQueue()
+        self._wake = threading.Event()
         self._ack_cond = threading.Condition()
         self._acked_ns = 0
-        self._flow = False                     # flow control active
-        self._points_event = threading.Event()
-        self._pending: np.ndarray | None = None
-        self._last_points_key: tuple[int, bytes] | None = None
-        self._stop = threading.Event()         # stop the current follow
-        self._stop_msg: ContactEvent | None = None
-        self._contact_ack_ns: int | None = None  # stamp of a contact the heartbeat announced
+        self._flow = False
+        self._flow_waits = 0
+        self._flow_timeouts = 0
         self._shutdown = threading.Event()
-        self._never = ContactDetector(np.full(6, np.inf))   # computes tracking error, never fires
-
-        # session bookkeeping (worker thread)
-        self._offset_ns = 0                    # stamps = offset + sim time (monotonic /clock)
         self._last_ns = 0
-        self._steps = 0
-        self._state = FollowState.IDLE
-        self._attempt = 0
-        self._attempt_start_ns = -1
-        self._follow_len = 1
-        self._max_err = 0.0
         self._anchor = (time.perf_counter(), 0)
-        self._truth = deque(maxlen=20000)      # (stamp_ns, [GroundTruthContact]) in contact
-        self._record: dict[str, Any] = {}
-        self._session: dict[str, Any] = {}
         self._js_msg = JointState()
         self._js_msg.name = self.joint_names
-        self._published = {'joint_states': 0, '/clock': 0, 'follow_state': 0,
-                           'sim/ground_truth': 0, 'robot_description': 0}
+        self._published = {'joint_states': 0, '/clock': 0, 'sim/ground_truth': 0,
+                           'robot_description': 0, 'joint_states (paused)': 0}
+        self._rejections: list[str] = []
 
         serve_endpoints(self)
+        self.arm.reset(self.q0, self.settle_s)
+        self._last_ns = self.arm.time_ns
         self.desc_pub.publish(String(data=self.sim.scene_path.read_text()))
         self._published['robot_description'] += 1
         self._worker = threading.Thread(target=self._run, name='sim', daemon=True)
@@ -179,7 +208,8 @@ class SimBridge(Node):
         self.get_logger().info(
             f'scenario {self.scenario.name}: {len(self.scenario.obstacles)} obstacle(s), '
             f'holds object: {self.scenario.holds_object}; scene {self.sim.scene_path}; '
-            f'real_time_factor {self.rtf}; waiting for control_points')
+            f'joints {self.joint_names}; controller topic {self.command_topic}; '
+            f'real_time_factor {self.rtf}')
 
     # --- callbacks (executor thread) -----------------------------------------------------
     def _on_params(self, params: list) -> SetParametersResult:
@@ -193,130 +223,21 @@ class SimBridge(Node):
                 self._anchor = (time.perf_counter(), self._last_ns)
         return SetParametersResult(successful=True)
 
-    def _on_points(self, msg: PoseArray) -> None:
-        points = pose_array_to_points(msg)
-        if points.shape[0] < 2 or not np.all(np.isfinite(points)):
-            self.get_logger().error(f'ignoring control_points: {points.shape[0]} point(s), '
-                                    'need >= 2 finite ones')
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        wall = time.monotonic_ns()
+        try:
+            cmd = message_to_command(msg)
+        except MessageError as exc:
+            self.get_logger().error(f'{self.command_topic}: trajectory rejected: {exc}')
+            self._rejections.append(str(exc))
             return
-        # a restarted planner republishes its latest control points with their original
-        # stamp: the same message again, not a new path (following it anew would redo the
-        # attempt the arm is on)
-        key = (stamp_to_ns(msg.header.stamp), points.tobytes())
-        if key == self._last_points_key:
-            self.get_logger().info('control_points received again (same stamp and points, '
-                                   'a restarted planner): nothing to do')
-            return
-        self._last_points_key = key
-        with self._lock:
-            self._pending = points
-            if self._state == FollowState.FOLLOWING:
-                self._stop.set()               # a new path while following: stop, then redo
-        self._points_event.set()
-
-    def _on_contact(self, msg: ContactEvent) -> None:
-        stamp = stamp_to_ns(msg.header.stamp)
-        with self._lock:
-            if stamp <= self._attempt_start_ns or self._stop_msg is not None:
-                return
-            if self._state != FollowState.FOLLOWING and stamp != self._contact_ack_ns:
-                return                         # not an attempt's contact: stale
-            self._stop_msg = msg
-            self._stop.set()
+        self._commands.put((cmd, wall))
+        self._wake.set()
 
     def _on_ack(self, msg: TimeReference) -> None:
-        stamp = stamp_to_ns(msg.time_ref)
-        if msg.source == 'contact':            # the detector confirmed a contact at stamp
-            with self._lock:
-                if self._state == FollowState.FOLLOWING and stamp > self._attempt_start_ns \
-                        and self._contact_ack_ns is None:
-                    self._contact_ack_ns = stamp
-                    self._stop.set()
         with self._ack_cond:
-            self._acked_ns = max(self._acked_ns, stamp)
+            self._acked_ns = max(self._acked_ns, stamp_to_ns(msg.time_ref))
             self._ack_cond.notify_all()
-
-    # --- per-sample hooks (worker thread) ------------------------------------------------
-    def _sample(self, t: float, q: np.ndarray, qd: np.ndarray, tau_s: np.ndarray) -> int:
-        """Publishes one sample (joint_states, /clock), paces and flow-controls. Stamp [ns]."""
-        if self._shutdown.is_set():
-            raise _Shutdown
-        stamp_ns = self._offset_ns + int(round(t * 1e9))
-        self._last_ns = stamp_ns
-        self._steps += 1
-        stamp = None
-        if self._steps % self.js_every == 0:
-            stamp = ns_to_stamp(stamp_ns)
-            msg = self._js_msg             # reused: publish() serialises at once
-            msg.header.stamp = stamp
-            msg.position = float_array(q)
-            msg.velocity = float_array(qd)
-            msg.effort = float_array(tau_s)
-            self.js_pub.publish(msg)
-            self._published['joint_states'] += 1
-        if self._steps % self.clock_every == 0:
-            self.clock_pub.publish(Clock(clock=stamp or ns_to_stamp(stamp_ns)))
-            self._published['/clock'] += 1
-        if self.sim.data.ncon:
-            truth = self.sim.ground_truth()
-            if truth:
-                self._truth.append((stamp_ns, truth))
-        if self.rtf > 0:
-            wall0, ns0 = self._anchor
-            ahead = (stamp_ns - ns0) * 1e-9 / self.rtf - (time.perf_counter() - wall0)
-            if ahead > 0.002:
-                time.sleep(ahead)
-        if self._flow and stamp_ns - self._acked_ns > self.lead_ns:
-            self._wait_for_detector(stamp_ns)
-        return stamp_ns
-
-    def _wait_for_detector(self, stamp_ns: int) -> None:
-        deadline = time.monotonic() + self.lead_timeout
-        with self._ack_cond:
-            while stamp_ns - self._acked_ns > self.lead_ns:
-                if self._shutdown.is_set():
-                    raise _Shutdown
-                if time.monotonic() > deadline:
-                    self.get_logger().warn(
-                        f'contact_detector {self.lead_timeout:.1f} s behind '
-                        f'(processed {self._acked_ns * 1e-9:.3f} s, sim at '
-                        f'{stamp_ns * 1e-9:.3f} s): running on without flow control')
-                    self._flow = False
-                    self._record.setdefault('flow_control_timeouts', 0)
-                    self._record['flow_control_timeouts'] += 1
-                    return
-                self._ack_cond.wait(0.05)
-        self._record['flow_waits'] = self._record.get('flow_waits', 0) + 1
-
-    def _passive_step(self, i: int, t: float, q: np.ndarray, qd: np.ndarray,
-                      tau_s: np.ndarray) -> bool:
-        self._sample(t, q, qd, tau_s)
-        return False
-
-    def _follow_step(self, i: int, t: float, q: np.ndarray, qd: np.ndarray,
-                     tau_s: np.ndarray) -> bool:
-        stamp_ns = self._sample(t, q, qd, tau_s)
-        if self._stop.is_set():
-            self._record['stop_stamp_ns'] = stamp_ns
-            self._publish_state(FollowState.STOPPED, (i + 1) / self._follow_len)
-            return True
-        if (i + 1) % self.state_every == 0:
-            self._publish_state(FollowState.FOLLOWING, (i + 1) / self._follow_len)
-        return False
-
-    def _publish_state(self, state: int, progress: float, stamp_ns: int | None = None) -> None:
-        with self._lock:
-            self._state = state
-        msg = FollowState()
-        msg.header.stamp = ns_to_stamp(self._last_ns if stamp_ns is None else stamp_ns)
-        msg.header.frame_id = self.frame_id
-        msg.state = state
-        msg.state_name = STATE_NAMES[state]
-        msg.attempt = self._attempt
-        msg.progress = float(min(max(progress, 0.0), 1.0))
-        msg.max_tracking_error = float(self._max_err)
-        self.state_pub.publish(msg)
-        self._published['follow_state'] += 1
 
     # --- the worker ----------------------------------------------------------------------
     def _run(self) -> None:
@@ -331,65 +252,42 @@ class SimBridge(Node):
                 self.exit_code = 1
                 self.context.try_shutdown()
 
-    def _next_points(self) -> np.ndarray:
+    def _loop(self) -> None:
+        arm = self.arm
         while not self._shutdown.is_set():
-            if self._points_event.wait(0.1):
-                with self._lock:
-                    self._points_event.clear()
-                    points, self._pending = self._pending, None
-                if points is not None:
-                    return points
+            self._take_commands()
+            if arm.active or not self.pause_when_idle:
+                self._resume()
+                arm.run(self._sample, hold=not self.pause_when_idle)
+                self._write_state()
+                continue
+            # paused: time stands still; say where the arm is now and then (a subscriber that
+            # joins meanwhile gets it; one that joins later than a republish misses that one)
+            if self._wake.wait(self.idle_publish_s):
+                self._wake.clear()
+            elif self.js_pub.get_subscription_count():
+                self._publish_joint_state(*arm.last_sample, paused=True)
         raise _Shutdown
 
-    def _loop(self) -> None:
-        traj: JointTrajectory | None = None
-        result: FollowResult | None = None
-        start: np.ndarray | None = None
-        q_start = None
+    def _take_commands(self) -> None:
+        """Hands the trajectories that arrived to the controller (between two steps)."""
         while True:
-            points = self._next_points()
-            new_session = start is None or self._state in (FollowState.IDLE,
-                                                           FollowState.REACHED) \
-                or float(np.linalg.norm(points[0] - start)) > 1e-6
-            if new_session:
-                start = points[0].copy()
-                q_start = self.sim.arm.ik_tool_down(start)[0]
-                self._begin_session(q_start)
-            elif result is not None and traj is not None:
-                self._anchor = (time.perf_counter(), self._last_ns)
-                self._publish_state(FollowState.RETURNING, 0.0)
-                self.sim.return_to_start(traj, result, on_step=self._passive_step)
-            self._attempt += 1
             try:
-                traj = path_trajectory(self.sim.arm, points, self.sim_params.hand_speed,
-                                       self.sim.dt, q_start)
-            except UnreachableError as exc:
-                self.get_logger().error(f'attempt {self._attempt}: {exc}; not following')
-                traj, result = None, None
-                self._publish_state(FollowState.IDLE, 0.0)
-                continue
-            result = self._follow(traj, points)
+                cmd, wall = self._commands.get_nowait()
+            except queue.Empty:
+                return
+            if not self.arm.command(cmd, wall):
+                reason = self.arm.commands[-1].reason
+                self._rejections.append(reason)
+                self.get_logger().error(f'{self.command_topic}: trajectory rejected: {reason}')
 
-    def _begin_session(self, q_start: np.ndarray) -> None:
-        """A new taught path: reset at its start (as TeachingSession.run does)."""
-        self._offset_ns = self._last_ns
-        self._attempt = 0
-        self._max_err = 0.0
-        self._record = {}
-        self._truth.clear()
-        self._session = {'scenario': self.scenario.name, 'scenario_file': self.scenario.source,
-                         'scene_file': str(self.sim.scene_path), 'dt': self.sim.dt,
-                         'joint_names': self.joint_names, 'hand_site': self.sim.arm.hand_site,
-                         'sim_parameters': asdict(self.sim_params), 'offset_ns': self._offset_ns,
-                         'q_start': q_start, 'attempts': [], 'published': self._published}
+    def _resume(self) -> None:
+        """Going from holding to moving: flow control with a contact_detector, pacing anew."""
         self._flow = self._detector_present()
         if self._flow:
             with self._ack_cond:
-                self._acked_ns = self._last_ns
+                self._acked_ns = max(self._acked_ns, self._last_ns)
         self._anchor = (time.perf_counter(), self._last_ns)
-        self.get_logger().info(f'new path: reset at the start, flow control '
-                               f'{"on" if self._flow else "off (no contact_detector)"}')
-        self.sim.reset(q_start, on_step=self._passive_step)
 
     def _detector_present(self) -> bool:
         """Flow control only with a contact_detector up and receiving our joint_states."""
@@ -400,87 +298,84 @@ class SimBridge(Node):
             time.sleep(0.01)
         return True
 
-    def _follow(self, traj: JointTrajectory, points: np.ndarray) -> FollowResult:
-        sim = self.sim
-        if not self._flow:
-            self._flow = self._detector_present()
-            if self._flow:
-                with self._ack_cond:
-                    self._acked_ns = self._last_ns
-        # the attempt's samples are those after this stamp (holds may go unpublished)
-        self._last_ns = max(self._last_ns, self._offset_ns + int(round(sim.time * 1e9)))
-        with self._lock:
-            self._stop.clear()
-            self._stop_msg = None
-            self._contact_ack_ns = None
-            self._attempt_start_ns = self._last_ns
-        self._record = {'attempt': self._attempt, 'points': points,
-                        'start_s': sim.time, 'start_stamp_ns': self._last_ns}
-        self._follow_len = len(traj.q)
-        self._anchor = (time.perf_counter(), self._last_ns)
-        self._publish_state(FollowState.FOLLOWING, 0.0)
-        t_attempt = sim.time
-        result = sim.follow(traj, self._never, on_step=self._follow_step,
-                            on_hold_step=self._passive_step)
-        deadline = time.monotonic() + 5.0      # stopped by the heartbeat: the event follows
-        while self._contact_ack_ns is not None and self._stop_msg is None and \
-                time.monotonic() < deadline and not self._shutdown.is_set():
-            time.sleep(0.002)
-        self._max_err = max(self._max_err, result.max_tracking_error)
-        rec = self._record
-        rec.update(reached=bool(result.reached), stop_index=int(result.stop_index),
-                   end_s=sim.time, max_tracking_error_m=result.max_tracking_error,
-                   peak_contact_force_n=result.peak_contact_force_n,
-                   first_touch_s=result.first_touch_s,
-                   q_log=result.q_log, t_log=result.t_log - t_attempt)
-        event = self._stop_msg
-        if event is not None:
-            event_ns = stamp_to_ns(event.header.stamp)
-            rec['contact_stamp_ns'] = event_ns
-            rec['contact_index'] = int(event.index)
-            rec['stop_lag_ms'] = (rec.get('stop_stamp_ns', self._last_ns) - event_ns) * 1e-6
-            # as ArmSimulator._make_contact: the touch at that sample, else the latest of the
-            # 100 ms before it (a bounce may end the touch before the debounce confirms it)
-            truth = next((gt for ns, gt in reversed(self._truth)
-                          if event_ns - 100_000_000 <= ns <= event_ns), [])
-            rec['ground_truth'] = [vars(c) for c in truth]
-            truth_msg = {'contact_index': int(event.index), 'stamp_ns': event_ns,
-                         'contacts': rec['ground_truth']}
-            self.truth_pub.publish(String(data=json.dumps(to_plain(truth_msg))))
+    def _publish_joint_state(self, stamp_ns: int, q: np.ndarray, qd: np.ndarray,
+                             tau_s: np.ndarray, paused: bool = False) -> None:
+        msg = self._js_msg             # reused: publish() serialises at once
+        msg.header.stamp = ns_to_stamp(stamp_ns)
+        order = self._model_index
+        msg.position = float_array(q[order])
+        msg.velocity = float_array(qd[order])
+        msg.effort = float_array(tau_s[order])
+        self.js_pub.publish(msg)
+        self._published['joint_states (paused)' if paused else 'joint_states'] += 1
+
+    def _sample(self, stamp_ns: int, q: np.ndarray, qd: np.ndarray, tau_s: np.ndarray) -> None:
+        """After each step: publishes, paces, flow-controls, takes new trajectories."""
+        if self._shutdown.is_set():
+            raise _Shutdown
+        self._last_ns = stamp_ns
+        steps = self.arm.steps
+        if steps % self.js_every == 0:
+            self._publish_joint_state(stamp_ns, q, qd, tau_s)
+        if steps % self.clock_every == 0:
+            self.clock_pub.publish(Clock(clock=ns_to_stamp(stamp_ns)))
+            self._published['/clock'] += 1
+        truth = self.arm.truth
+        if truth and truth[-1][0] == stamp_ns:
+            self.truth_pub.publish(String(data=json.dumps(to_plain(
+                {'stamp_ns': stamp_ns, 'contacts': [vars(c) for c in truth[-1][1]]}))))
             self._published['sim/ground_truth'] += 1
-        self._session['attempts'].append(rec)
-        self._session['total_sim_time_s'] = sim.time
-        self._write_state()
-        if result.reached:
-            self.get_logger().info(f'attempt {self._attempt}: goal reached at '
-                                   f'{sim.time:.3f} s sim time')
-            self._publish_state(FollowState.REACHED, 1.0)
-        elif 'stop_stamp_ns' not in rec:
-            # ran the whole trajectory without getting to the goal: progress 1 says so
-            self.get_logger().warn(f'attempt {self._attempt}: stopped short of the goal '
-                                   'without a contact')
-            self._publish_state(FollowState.STOPPED, 1.0)
-        else:                                  # STOPPED was published at the stop
-            what = (f'contact {event.index} ({event.part}, {event.link_name}), stopped '
-                    f'{rec["stop_lag_ms"]:.1f} ms sim time after its sample'
-                    if event is not None else 'stopped for a new path')
-            self.get_logger().info(f'attempt {self._attempt}: {what}')
-        return result
+        if self.rtf > 0:
+            wall0, ns0 = self._anchor
+            ahead = (stamp_ns - ns0) * 1e-9 / self.rtf - (time.perf_counter() - wall0)
+            if ahead > 0.002:
+                time.sleep(ahead)
+        if self._flow and stamp_ns - self._acked_ns > self.lead_ns:
+            self._wait_for_detector(stamp_ns)
+        self._take_commands()
+
+    def _wait_for_detector(self, stamp_ns: int) -> None:
+        deadline = time.monotonic() + self.lead_timeout
+        with self._ack_cond:
+            while stamp_ns - self._acked_ns > self.lead_ns:
+                if self._shutdown.is_set():
+                    raise _Shutdown
+                if time.monotonic() > deadline:
+                    self.get_logger().warn(
+                        f'contact_detector {self.lead_timeout:.1f} s behind '
+                        f'(dealt with {self._acked_ns * 1e-9:.3f} s, sim at '
+                        f'{stamp_ns * 1e-9:.3f} s): running on without flow control')
+                    self._flow = False
+                    self._flow_timeouts += 1
+                    return
+                self._ack_cond.wait(0.05)
+        self._flow_waits += 1
 
     def _write_state(self) -> None:
-        if self.session_dir:
-            write_json(f'{self.session_dir}/sim_state.json', self._session)
+        if not self.session_dir:
+            return
+        arm = self.arm
+        write_json(f'{self.session_dir}/sim_state.json', {
+            'scenario': self.scenario.name, 'scenario_file': self.scenario.source,
+            'scene_file': str(self.sim.scene_path), 'dt': self.sim.dt,
+            'joint_names': self.joint_names, 'model_joint_names': list(self.sim.arm.joint_names),
+            'hand_site': self.sim.arm.hand_site, 'controller': self.controller_name,
+            'sim_parameters': asdict(self.sim_params), 'q_start': self.q0,
+            'total_sim_time_s': arm.time_ns * 1e-9, 'steps': arm.steps,
+            'commands': [asdict(c) for c in arm.commands], 'rejections': self._rejections,
+            'truth': [(ns, [vars(c) for c in touches]) for ns, touches in arm.truth],
+            'flow_waits': self._flow_waits, 'flow_control_timeouts': self._flow_timeouts,
+            'published': self._published})
 
     def on_stop(self, executor: Any = None) -> None:
         """Stops the simulation thread and writes the final state (idempotent)."""
         self._shutdown.set()
-        self._points_event.set()
+        self._wake.set()
         with self._ack_cond:
             self._ack_cond.notify_all()
         if self._worker.is_alive():
             self._worker.join(timeout=5.0)
-        if self._session:
-            self._write_state()                # final counts, after the last publish
+        self._write_state()                    # final counts, after the last publish
 
     def destroy_node(self) -> None:
         self.on_stop()

@@ -2,7 +2,8 @@
 string PART_HAND=hand
 string PART_OBJECT=object
 string PART_ARM=arm
-std_msgs/Header header
+std_msgs/Header header                  # stamp: the sample that confirmed the contact
+builtin_interfaces/Time onset           # the first sample of the run over the thresholds
 uint32 index                            # 1-based index of this contact in the session history
 string[] joint_names
 float64[] position                      # theta_c, joint angles at detection [rad]

@@ -1,4 +1,4 @@
-# What the arm's follower (sim_bridge or a real arm's driver) is doing.
+# What the follower node (core.follower.PathFollower) is doing with the arm.
 uint8 IDLE=0
 uint8 FOLLOWING=1
 uint8 STOPPED=2

@@ -43,7 +43,7 @@ def graph(tmp_path, monkeypatch):
     with node_graph(tmp_path, 'bad_messages_test', {
             'teach': {},
             'contact_detector': {'require_follow_state': False, 'heartbeat_every': 1,
-                                 'use_sim_time': False}}) as graph:
+                                 'hold_while_pending': False, 'use_sim_time': False}}) as graph:
         yield graph
 
 

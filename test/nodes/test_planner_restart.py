@@ -2,8 +2,8 @@
 and the session ends as an uninterrupted one does.
 
 The respawn is delayed (launch's respawn_delay) so that the next contact happens while no
-planner runs: the sim_bridge must hold and wait, and the contact must reach the new planner
-through the contact_detector's latched history."""
+planner runs: the follower must stop the arm and wait, and the contact must reach the new
+planner through the contact_detector's latched history."""
 
 from __future__ import annotations
 
@@ -92,12 +92,14 @@ def test_killed_planner_resumes_and_session_ends_the_same(killed_session, uninte
     assert 'node planner exited with code -9; respawning it' in log
     planner_log = (out / 'logs' / 'planner.log').read_text()
     assert 'resumed the session' in planner_log
-    # contact 2 stopped the arm while no planner ran; the sim_bridge held and waited
-    sim_log = (out / 'logs' / 'sim_bridge.log').read_text()
-    assert _log_time(sim_log, 'attempt 2: contact 2') < _log_time(planner_log, 'resumed the')
+    # contact 2 stopped the arm while no planner ran; the follower held it and waited
+    follower_log = (out / 'logs' / 'follower.log').read_text()
+    assert _log_time(follower_log, 'attempt 2: contact at') < \
+        _log_time(planner_log, 'resumed the')
     # ... and did not start attempt 2 again when the new planner republished its points (it
     # sees them again, or only the next correction if that came out before the match)
-    assert sim_log.count('attempt 2:') == 1 and sim_log.count('new path') == 1
+    assert follower_log.count('attempt 2: following') == 1
+    assert follower_log.count('attempt 1: following') == 1
     state = json.loads((out / 'state' / 'planner_state.json').read_text())
     assert state['restarts'] == 1 and state['pid'] != killed['pid']
     # same outcome as the uninterrupted in-process run

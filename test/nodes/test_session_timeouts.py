@@ -67,7 +67,7 @@ def test_no_joint_states_ends_the_session(tmp_path):
     assert report['success'] is False
     assert 'session stalled: no joint_states for' in report['reason'], report['reason']
     assert 'sim_bridge hung or paused' in report['reason']
-    assert 'sim_bridge follow_state FOLLOWING attempt 1' in report['reason']
+    assert 'follower follow_state FOLLOWING attempt 1' in report['reason']
     assert took < 40.0, f'{took:.1f} s to give up and stop everything'
     assert report['ros']['exit_codes']['sim_bridge'] is not None, 'the paused node was stopped'
 

@@ -35,13 +35,14 @@ BAD = [  # (waypoints, words the reason must contain)
 
 @pytest.fixture
 def graph(tmp_path, monkeypatch):
-    """teach, planner and sim_bridge (an empty scene) as processes, and a test node."""
+    """teach, planner, follower and sim_bridge (an empty scene) as processes, and a test
+    node."""
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     monkeypatch.delenv('ROS_STATIC_PEERS', raising=False)
     scenario = tmp_path / 'free.yaml'
     scenario.write_text(yaml.safe_dump({'name': 'free', 'waypoints': GOOD, 'obstacles': []}))
     with node_graph(tmp_path, 'pendant_test', {
-            'teach': {}, 'planner': {},
+            'teach': {}, 'planner': {}, 'follower': {},
             'sim_bridge': {'scenario': str(scenario), 'real_time_factor': 0.0}}) as graph:
         yield graph
 
@@ -70,13 +71,14 @@ def test_teach_pendant(graph):
     wait_for(lambda: pendant.get_subscription_count() >= 1 and
              points.get_subscription_count() >= 1 and
              node.count_subscribers('/control_points') >= 1 and
-             node.count_publishers('/session_status') >= 1 and commit.service_is_ready() and
-             clear.service_is_ready(), spin, 60.0, 'teach, planner and sim_bridge up',
-             nodes.procs)
+             node.count_publishers('/session_status') >= 1 and
+             node.count_subscribers('/joint_trajectory_controller/joint_trajectory') >= 1 and
+             commit.service_is_ready() and clear.service_is_ready(), spin, 60.0,
+             'teach, planner, follower and sim_bridge up', nodes.procs)
     clients: dict = {}
-    wait_for(lambda: unmatched_link(node, ('teach', 'planner', 'sim_bridge'),
-                                    lambda t: executor.spin_once(timeout_sec=t),
-                                    clients) is None,
+    wait_for(lambda: unmatched_link(node, ('teach', 'planner', 'follower', 'sim_bridge'),
+                                    lambda t: executor.spin_once(timeout_sec=t), clients,
+                                    ('/joint_trajectory_controller/joint_trajectory',)) is None,
              spin, 60.0, 'every link matched', nodes.procs)
     # good waypoints: the taught path appears and the session starts (and, no obstacle, ends)
     pendant.publish(points_to_pose_array(np.array(GOOD)))
