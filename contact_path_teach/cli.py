@@ -1,4 +1,4 @@
-"""`contact-path-teach`: run, session, experiment, generate, plot, replay, export.
+"""`contact-path-teach`: run, session, experiment, generate, plot, replay, export, thresholds.
 
 Also `python -m contact_path_teach`.
 """
@@ -282,6 +282,18 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_thresholds(args: argparse.Namespace) -> int:
+    from contact_path_teach.calibrate import free_motion_residual
+    res = free_motion_residual(args.bag, args.estimator, args.effort_gain or [1.0],
+                               args.attempt or None)
+    print(f'{res["samples"]} samples while following ({res["estimator"]} estimate):')
+    for name, peak in zip(res['joint_names'], res['max_abs_tau_c']):
+        print(f'  {name}: max |tau_c| {peak:.3f} N m -> threshold {args.margin * peak:.3f}')
+    print('thresholds: [' + ', '.join(f'{args.margin * p:.3f}' for p in res['max_abs_tau_c'])
+          + ']   # contact_detector thresholds [N m]')
+    return 0
+
+
 def cmd_generate(args: argparse.Namespace) -> int:
     from contact_path_teach.generate import write_scenarios
     t0 = time.perf_counter()
@@ -301,7 +313,7 @@ def cmd_session(args: argparse.Namespace) -> int:
                              respawn=() if args.no_respawn else RESPAWN,
                              planner_timeout_s=args.planner_timeout,
                              joint_states_timeout_s=args.joint_states_timeout,
-                             controller=args.controller,
+                             controller=args.controller, arm_params=args.arm_params,
                              log=lambda line: print(line, flush=True))
     print(_summary(report))
     print(f'session folder: {args.out}')
@@ -346,6 +358,8 @@ def build_parser() -> argparse.ArgumentParser:
                      'move [s]')
     ses.add_argument('--controller', default='joint_trajectory_controller',
                      help="name of the simulator's joint_trajectory_controller")
+    ses.add_argument('--arm-params', help='parameter file every node but the simulator and '
+                     'the recorder reads last (as launch arm_params:=)')
     ses.set_defaults(func=cmd_session)
     ex = sub.add_parser('export', help='the final path of a session as JointTrajectory YAML '
                         'and CSV')
@@ -356,6 +370,18 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument('--controller', default='joint_trajectory_controller',
                     help='controller name for the printed ros2 topic pub line')
     ex.set_defaults(func=cmd_export)
+    th = sub.add_parser('thresholds', help='contact thresholds from the bag of a free-motion '
+                        'run')
+    th.add_argument('bag', help='the bag of a session with no obstacle in reach')
+    th.add_argument('--estimator', choices=('inverse_dynamics', 'gravity'),
+                    default='inverse_dynamics')
+    th.add_argument('--effort-gain', type=float, nargs='+',
+                    help='N m per unit of joint_states.effort (one, or one per joint)')
+    th.add_argument('--margin', type=float, default=2.0,
+                    help='thresholds = margin x the largest |tau_c| of free motion')
+    th.add_argument('--attempt', type=int, action='append',
+                    help='only this attempt (repeatable; default: every attempt)')
+    th.set_defaults(func=cmd_thresholds)
     plo = sub.add_parser('plot', help='pictures of a report, a session or an experiment folder')
     plo.add_argument('source', help='report.json, a session folder or an experiment folder')
     plo.add_argument('--out', help='folder for the pictures (default: beside the source)')

@@ -38,15 +38,19 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     'lockstep': ('false', 'the simulator waits for the detector at every sample'),
     'session_dir': ('', "folder for the nodes' state files; empty = none"),
     'bag_path': ('', 'record the session into this rosbag2 folder; empty = no recorder'),
+    'arm_params': ('', 'a parameter file for the arm (e.g. follower dt, joint_names; '
+                       'contact_detector thresholds, effort_gain), read by every node last'),
 }
 
 
 @dataclass(frozen=True)
 class NodeSpec:
-    """One node to start: its executable (and name) and the parameters over its config."""
+    """One node to start: its executable (and name), the parameters over its config, and
+    parameter files read after those (their values win)."""
 
     name: str
     parameters: dict[str, Any]
+    files: tuple[str, ...] = ()
 
 
 def _flag(value: Any) -> bool:
@@ -59,7 +63,7 @@ def teaching_nodes(scenario: str = '', use_sim: Any = True,
                    controller: str = 'joint_trajectory_controller', params_file: str = '',
                    method: str = 'joint', optimizer: str = DEFAULT_OPTIMIZER,
                    real_time_factor: Any = 0.0, lockstep: Any = False, session_dir: str = '',
-                   bag_path: str = '') -> list[NodeSpec]:
+                   bag_path: str = '', arm_params: str = '') -> list[NodeSpec]:
     """The nodes and their parameter overrides for these argument values (strings, as
     launch passes them, or plain values)."""
     from contact_path_teach.runner import load_params
@@ -90,4 +94,7 @@ def teaching_nodes(scenario: str = '', use_sim: Any = True,
     nodes.append(NodeSpec('follower', {'params_file': params_file, 'controller': controller,
                                        **sim_time, **state}))
     nodes.append(NodeSpec('teach', dict(sim_time)))
+    if arm_params:
+        nodes = [NodeSpec(n.name, n.parameters, (arm_params,)) if n.name not in
+                 ('recorder', 'sim_bridge') else n for n in nodes]
     return nodes

@@ -142,25 +142,39 @@ def _tail(path: Path, lines: int = 15) -> str:
     return '\n'.join(text[-lines:])
 
 
-def _node_params(name: str, overrides: dict[str, Any]) -> dict[str, Any]:
-    """config/<name>.yaml's parameters of node ``name`` with ``overrides`` on top."""
+def _file_params(name: str, path: Path) -> dict[str, Any]:
+    """The parameters a ``--params-file`` gives node ``name`` (``/**`` and ``<name>``)."""
+    params: dict[str, Any] = {}
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise SessionError(f'{path}: cannot read the parameter file: {exc}') from None
+    for key in ('/**', name):
+        params.update((data.get(key) or {}).get('ros__parameters') or {})
+    return params
+
+
+def _node_params(name: str, overrides: dict[str, Any],
+                 files: Sequence[str] = ()) -> dict[str, Any]:
+    """config/<name>.yaml's parameters of node ``name``, ``overrides`` on top, then those of
+    ``files`` (in the order launch_ros applies them)."""
     params: dict[str, Any] = {}
     path = share_path('config', f'{name}.yaml')
     if path.is_file():
-        data = yaml.safe_load(path.read_text()) or {}
-        for key in ('/**', name):
-            params.update((data.get(key) or {}).get('ros__parameters') or {})
+        params.update(_file_params(name, path))
     params.update(overrides)
+    for extra in files:
+        params.update(_file_params(name, Path(extra)))
     return {name: {'ros__parameters': params}}
 
 
 class _Process:
     def __init__(self, name: str, out_dir: Path, params: dict[str, Any],
-                 env: dict[str, str]) -> None:
+                 env: dict[str, str], files: Sequence[str] = ()) -> None:
         self.name = name
         self.log = out_dir / 'logs' / f'{name}.log'
         self.params_file = out_dir / 'params' / f'{name}.yaml'
-        self.params_file.write_text(yaml.safe_dump(_node_params(name, params),
+        self.params_file.write_text(yaml.safe_dump(_node_params(name, params, files),
                                                    sort_keys=False))
         self.cmd = [sys.executable, '-m', f'contact_path_teach.nodes.{name}', '--ros-args',
                     '-r', f'__node:={name}', '--params-file', str(self.params_file)]
@@ -577,7 +591,8 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
                     max_respawns: int = 3, respawn_delay_s: float = 0.0,
                     planner_timeout_s: float = DEFAULT_PLANNER_TIMEOUT_S,
                     joint_states_timeout_s: float = DEFAULT_JOINT_STATES_TIMEOUT_S,
-                    controller: str = 'joint_trajectory_controller') -> dict[str, Any]:
+                    controller: str = 'joint_trajectory_controller',
+                    arm_params: str | Path | None = None) -> dict[str, Any]:
     """Runs one teaching session over ROS 2 (see the module docstring); returns the report.
 
     ``real_time_factor``: sim seconds per wall second, 0 = as fast as the contact detector
@@ -592,7 +607,8 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
     most ``max_respawns`` times each; launch's ``respawn``, ``respawn_delay``);
     ``planner_timeout_s``, ``joint_states_timeout_s`` [s]: the watchdog (module
     docstring). ``controller``: the name of the simulator's joint_trajectory_controller
-    (the follower's commands go to ``<controller>/joint_trajectory``).
+    (the follower's commands go to ``<controller>/joint_trajectory``). ``arm_params``: a
+    parameter file every node but the simulator and the recorder reads last (launch_table).
     """
     say = log or (lambda text: None)
     from contact_path_teach.core.costs import METHODS
@@ -625,8 +641,10 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
     specs = teaching_nodes(scenario=str(scenario_path), use_sim=True, controller=controller,
                            params_file=str(params_path) if params_path else '', method=method,
                            optimizer=optimizer, real_time_factor=real_time_factor,
-                           lockstep=lockstep, session_dir=state_dir, bag_path=str(out / 'bag'))
+                           lockstep=lockstep, session_dir=state_dir, bag_path=str(out / 'bag'),
+                           arm_params=str(Path(arm_params).resolve()) if arm_params else '')
     overrides = {spec.name: dict(spec.parameters) for spec in specs}
+    files = {spec.name: spec.files for spec in specs}
     for name, extra_params in (node_params or {}).items():
         if name not in overrides:
             raise SessionError(f'node_params: unknown node {name!r}; nodes: {list(NODES)}')
@@ -660,7 +678,7 @@ def run_ros_session(scenario_path: str | Path, method: str = 'joint',
         pendant = _Pendant(domain, controller)
         say(f'domain {domain}: starting {", ".join(NODES)}')
         for name in NODES:
-            procs[name] = _Process(name, out, overrides[name], env)
+            procs[name] = _Process(name, out, overrides[name], env, files[name])
         deadline = time.monotonic() + startup_timeout_s
         while (missing := pendant.ready()) is not None:
             _raise_if_dead(procs)
@@ -807,6 +825,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--planner-timeout', type=float, default=DEFAULT_PLANNER_TIMEOUT_S)
     parser.add_argument('--joint-states-timeout', type=float,
                         default=DEFAULT_JOINT_STATES_TIMEOUT_S)
+    parser.add_argument('--controller', default='joint_trajectory_controller')
+    parser.add_argument('--arm-params', default=None)
     args = parser.parse_args(argv)
     try:
         if args.pendant_only:
@@ -819,7 +839,8 @@ def main(argv: list[str] | None = None) -> int:
                                  respawn=() if args.no_respawn else RESPAWN,
                                  respawn_delay_s=args.respawn_delay,
                                  planner_timeout_s=args.planner_timeout,
-                                 joint_states_timeout_s=args.joint_states_timeout)
+                                 joint_states_timeout_s=args.joint_states_timeout,
+                                 controller=args.controller, arm_params=args.arm_params)
     except KeyboardInterrupt:
         print('interrupted: every node stopped', flush=True)
         return 130

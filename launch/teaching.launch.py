@@ -31,7 +31,8 @@ def _nodes(context, *args, **kwargs):
     for spec in teaching_nodes(**values):
         config = os.path.join(share, 'config', f'{spec.name}.yaml')
         actions.append(Node(package=PACKAGE, executable=spec.name, name=spec.name,
-                            output='screen', parameters=[config, spec.parameters],
+                            output='screen',
+                            parameters=[config, spec.parameters, *spec.files],
                             respawn=spec.name == 'planner'))
     return actions
 

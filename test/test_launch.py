@@ -58,6 +58,14 @@ def _load_launch_file(monkeypatch):
     return module
 
 
+def _from_file(node, path):
+    data = yaml.safe_load(Path(path).read_text()) or {}
+    params = {}
+    for key in ('/**', node):
+        params.update((data.get(key) or {}).get('ros__parameters') or {})
+    return params
+
+
 def _launched(monkeypatch, values):
     """(declared argument defaults, {node: merged parameters}) the launch file gives for the
     argument ``values`` (the others at their defaults)."""
@@ -71,10 +79,11 @@ def _launched(monkeypatch, values):
     for node in opaque.kwargs['function'](context):
         kw = node.kwargs
         assert kw['package'] == 'contact_path_teach' and kw['executable'] == kw['name']
-        config, overrides = kw['parameters']
-        params = dict((yaml.safe_load(Path(config).read_text())[kw['name']] or {})
-                      .get('ros__parameters') or {})
+        config, overrides, *files = kw['parameters']
+        params = _from_file(kw['name'], config)
         params.update(overrides)
+        for extra in files:
+            params.update(_from_file(kw['name'], extra))
         nodes[kw['name']] = params
     return declared, nodes
 
@@ -83,8 +92,11 @@ def test_launch_file_and_session_start_the_same_nodes(monkeypatch, tmp_path):
     from contact_path_teach import session
     scenario = REPO / 'config' / 'scenarios' / 'pattern01.yaml'
     out = tmp_path / 'session'
+    arm = tmp_path / 'arm.yaml'
+    arm.write_text(yaml.safe_dump({'/**': {'ros__parameters': {'frame_id': 'base'}},
+                                   'follower': {'ros__parameters': {'dt': 0.002}}}))
     values = {'scenario': str(scenario), 'session_dir': str(out / 'state'),
-              'bag_path': str(out / 'bag')}
+              'bag_path': str(out / 'bag'), 'arm_params': str(arm)}
     declared, launched = _launched(monkeypatch, values)
     assert set(declared) == set(LAUNCH_ARGUMENTS)
     assert list(launched) == list(NODE_NAMES)
@@ -96,8 +108,8 @@ def test_launch_file_and_session_start_the_same_nodes(monkeypatch, tmp_path):
         pass
 
     class Process:
-        def __init__(self, name, out_dir, params, env):
-            started[name] = session._node_params(name, params)[name]['ros__parameters']
+        def __init__(self, name, out_dir, params, env, files=()):
+            started[name] = session._node_params(name, params, files)[name]['ros__parameters']
             if len(started) == len(NODE_NAMES):
                 raise Stop
 
@@ -112,8 +124,10 @@ def test_launch_file_and_session_start_the_same_nodes(monkeypatch, tmp_path):
     monkeypatch.setattr(session, '_Pendant', Pendant)
     monkeypatch.setattr(session, '_stop_all', lambda procs, grace_s: None)
     with pytest.raises(Stop):
-        session.run_ros_session(scenario, out_dir=out)
+        session.run_ros_session(scenario, out_dir=out, arm_params=arm)
     assert list(started) == list(launched)
+    assert launched['follower']['dt'] == 0.002 and launched['planner']['frame_id'] == 'base'
+    assert launched['sim_bridge']['frame_id'] == 'world', "the arm file is not the simulator's"
     for name in NODE_NAMES:
         assert started[name] == launched[name], name
 
@@ -130,3 +144,16 @@ def test_launch_file_is_installed():
     setup = (REPO / 'setup.py').read_text()
     assert "('share/' + package_name + '/launch', glob('launch/*.launch.py'))" in setup
     assert LAUNCH_FILE.is_file()
+
+
+def test_follower_config_is_the_in_process_follower():
+    """config/follower.yaml sets what teaching.yaml does not; those values must be the ones
+    the in-process run uses (core FollowerParams), or `run` and `session` would differ."""
+    from contact_path_teach.core.follower import FollowerParams
+    config = yaml.safe_load((REPO / 'config' / 'follower.yaml').read_text())
+    params = config['follower']['ros__parameters']
+    defaults = FollowerParams()
+    shared = set(params) & set(FollowerParams.__dataclass_fields__)
+    assert shared >= {'point_period_s', 'max_joint_speed', 'start_tolerance', 'stamp_commands'}
+    for name in shared:
+        assert params[name] == getattr(defaults, name), name
