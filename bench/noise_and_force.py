@@ -64,12 +64,13 @@ def free_motion(scenario: Scenario, params: SimParams, seconds: float) -> dict:
     free = parse_scenario({'name': f'{scenario.name}_free', 'holds_object': scenario.holds_object,
                            'obstacles': [], 'waypoints': scenario.waypoints.tolist()})
     sim = ArmSimulator(free, params)
+    params = sim.params                       # with the arm's gains and thresholds
     q0, _ = sim.arm.ik_tool_down(free.waypoints[0])
     forward = path_trajectory(sim.arm, free.waypoints, params.hand_speed, sim.dt, q0)
     backward = retime(forward.q[::-1], forward.x[::-1], params.hand_speed, sim.dt,
                       params.ramp_s)
     sim.reset(q0)
-    residual = ContactTorque(sim.arm, params.estimator)
+    residual = ContactTorque(sim.arm, params.estimator, params.torque_source)
     detector = ContactDetector(params.thresholds, params.debounce)
     thresholds = np.asarray(params.thresholds)
     stats = {'samples': 0, 'false_contacts': 0, 'touches': 0, 'max_ratio': 0.0}

@@ -7,6 +7,7 @@ contact_detector:
   ros__parameters:
     use_sim_time: true
     params_file: ''             # teaching.yaml giving the defaults; '' = the package's
+    arm: ''                     # config/arms/<arm>.yaml; '' = robot_description's robot
     heartbeat_every: 5          # contact_detector/heartbeat every n samples [samples];
                                 #   at most the sim_bridge's max_lead_s in samples
     hold_while_pending: true    # heartbeat stays before a run over the thresholds until it ends

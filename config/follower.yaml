@@ -8,6 +8,7 @@ follower:
   ros__parameters:
     use_sim_time: true
     params_file: ''             # teaching.yaml giving the defaults; '' = the package's
+    arm: ''                     # config/arms/<arm>.yaml; '' = robot_description's robot
     controller: joint_trajectory_controller   # commands on <controller>/joint_trajectory
     joint_names: ['']           # the arm's names of the model joints; [''] = the model's
     dt: 0.001                   # period of the planned reference [s]

@@ -113,10 +113,19 @@ def _from_report(report: dict[str, Any]) -> TrajectoryCommand:
     if not report.get('success'):
         raise ContactPathTeachError(f'the session did not reach the goal ({report.get("reason")}):'
                                     ' there is no final path to export')
+    from contact_path_teach.arms import load_arm
+    spec = load_arm(report.get('arm') or None)
     model = report.get('scene_file')
-    arm = ArmModel(model if model and Path(model).is_file() else share_path('models',
-                                                                             'arm6.xml'))
+    if model and Path(model).is_file():
+        arm = ArmModel(model, spec=spec)
+    elif spec.urdf is not None:
+        from contact_path_teach.description import robot_description_urdf
+        arm = ArmModel.from_urdf(robot_description_urdf(spec, bool(report.get('holds_object'))),
+                                 spec)
+    else:
+        arm = ArmModel(share_path('models', 'arm6.xml'), spec=spec)
     sim = sim_params_from_mapping(report.get('sim_parameters'), 'report sim_parameters')
+    sim = sim.for_arm(spec, arm.nq)
     follower = PathFollower(arm, 0.001, FollowerParams.from_sim(sim),
                             joint_names=tuple(report.get('joint_names') or arm.joint_names))
     _, cmd = follower.path_command(np.asarray(report['final_control_points'], float))

@@ -38,6 +38,8 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     'lockstep': ('false', 'the simulator waits for the detector at every sample'),
     'session_dir': ('', "folder for the nodes' state files; empty = none"),
     'bag_path': ('', 'record the session into this rosbag2 folder; empty = no recorder'),
+    'arm': ('', 'arm file (config/arms/<arm>.yaml): its thresholds, gains, parts; empty = '
+                "the one robot_description's robot names (the scenario's with use_sim)"),
     'arm_params': ('', 'a parameter file for the arm (e.g. follower dt, joint_names; '
                        'contact_detector thresholds, effort_gain), read by every node last'),
 }
@@ -63,14 +65,23 @@ def teaching_nodes(scenario: str = '', use_sim: Any = True,
                    controller: str = 'joint_trajectory_controller', params_file: str = '',
                    method: str = 'joint', optimizer: str = DEFAULT_OPTIMIZER,
                    real_time_factor: Any = 0.0, lockstep: Any = False, session_dir: str = '',
-                   bag_path: str = '', arm_params: str = '') -> list[NodeSpec]:
+                   bag_path: str = '', arm_params: str = '', arm: str = '') -> list[NodeSpec]:
     """The nodes and their parameter overrides for these argument values (strings, as
     launch passes them, or plain values)."""
+    from contact_path_teach.arms import load_arm
     from contact_path_teach.runner import load_params
+    from contact_path_teach.scenarios import load_scenario
     use_sim = _flag(use_sim)
     lockstep = _flag(lockstep)
     cost_params, sim_params = load_params(params_file or None)
+    if use_sim and not arm and scenario:
+        arm = load_scenario(scenario).arm
+    # the arm's thresholds when it is known; else [0.0]: the detector takes those of the arm
+    # robot_description names
+    thresholds = [float(v) for v in sim_params.for_arm(load_arm(arm)).thresholds] if arm \
+        else [float(v) for v in (sim_params.thresholds or ())] or [0.0]
     sim_time = {'use_sim_time': use_sim}
+    of_arm = {'arm': arm}
     state = {'session_dir': session_dir} if session_dir else {}
     nodes = []
     if bag_path:
@@ -83,17 +94,17 @@ def teaching_nodes(scenario: str = '', use_sim: Any = True,
         if lockstep:
             sim['max_lead_s'] = 0.0
         nodes.append(NodeSpec('sim_bridge', sim))
-    detector = {'thresholds': [float(v) for v in sim_params.thresholds],
-                'debounce': int(sim_params.debounce), 'estimator': str(sim_params.estimator),
-                **sim_time}
+    detector = {'thresholds': thresholds, 'debounce': int(sim_params.debounce),
+                'estimator': str(sim_params.estimator),
+                'torque_source': str(sim_params.torque_source), **of_arm, **sim_time}
     if lockstep:
         detector.update(heartbeat_every=1, hold_while_pending=False)
     nodes.append(NodeSpec('contact_detector', detector))
     nodes.append(NodeSpec('planner', {'method': method, 'optimizer': optimizer,
-                                      **cost_params.to_dict(), **sim_time, **state}))
+                                      **cost_params.to_dict(), **of_arm, **sim_time, **state}))
     nodes.append(NodeSpec('follower', {'params_file': params_file, 'controller': controller,
-                                       **sim_time, **state}))
-    nodes.append(NodeSpec('teach', dict(sim_time)))
+                                       **of_arm, **sim_time, **state}))
+    nodes.append(NodeSpec('teach', {**of_arm, **sim_time}))
     if arm_params:
         nodes = [NodeSpec(n.name, n.parameters, (arm_params,)) if n.name not in
                  ('recorder', 'sim_bridge') else n for n in nodes]

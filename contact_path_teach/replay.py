@@ -24,6 +24,7 @@ from contact_path_teach.core.costs import CostParams
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.follower import FollowerParams, PathFollower
 from contact_path_teach.core.teaching import CorrectionPlanner
+from contact_path_teach.description import description_kind
 from contact_path_teach.nodes.common import (
     arm_from_description,
     event_to_contact,
@@ -102,15 +103,19 @@ def replay_bag(bag: str | Path, params: str | Path | None = None, method: str | 
     commanded = _commands_reproduced(bag, by_topic, arm, published)
     truth = [__import__('json').loads(m.data) for m in by_topic.get('sim/ground_truth', [])]
     apply_ground_truth([(t['stamp_ns'], t['contacts']) for t in truth], [], contacts)
+    # the obstacles (pictures only): the simulator's scene, or an MJCF robot_description
+    scene = by_topic['sim/scene'][-1].data if by_topic.get('sim/scene') else description
+    kind, scene_name = description_kind(scene)
     statuses = by_topic.get('session_status', [])
     success = bool(statuses and statuses[-1].success)
     report = {
-        'scenario': ET.fromstring(description).get('model', 'session'),
+        'scenario': scene_name if kind == 'mjcf' else 'session',
         'scenario_file': '', 'method': planner.method, 'optimizer': planner.optimizer,
         'success': success, 'corrections': len(corrected), 'holds_object':
         arm.held_object_length > 0, 'taught_waypoints': taught.tolist(),
         'control_points_per_attempt': [x.tolist() for x in published],
-        'obstacles': _obstacles_from_mjcf(description), 'cost_parameters': cost.to_dict(),
+        'obstacles': _obstacles_from_mjcf(scene) if kind == 'mjcf' else [],
+        'cost_parameters': cost.to_dict(),
         'contacts': [c.to_dict() for c in contacts],
     }
     return ReplayResult(corrections=len(diffs), per_correction_mm=diffs,
@@ -130,6 +135,7 @@ def _commands_reproduced(bag: Path, by_topic: dict[str, list[Any]], arm: Any,
         return {'commands': 0, 'path_commands_found': 0, 'path_command_max_rad': None}
     p = _planner_params(bag, None, 'follower')
     _, sim = load_params(p.get('params_file') or None)
+    sim = sim.for_arm(arm.spec, arm.nq)
     fields = FollowerParams.__dataclass_fields__
     params = FollowerParams.from_sim(sim, **{k: v for k, v in p.items() if k in fields})
     names = tuple(n for n in p.get('joint_names', ['']) if n) or tuple(arm.joint_names)

@@ -30,10 +30,10 @@ class ContactMonitor:
 
     def __init__(self, arm: ArmModel, thresholds: np.ndarray, debounce: int = 5,
                  estimator: str = 'inverse_dynamics', holds_object: bool | None = None,
-                 one_per_attempt: bool = True) -> None:
+                 one_per_attempt: bool = True, torque_source: str = 'joint_sensor') -> None:
         self.arm = arm
         self.detector = ContactDetector(np.asarray(thresholds, float), debounce)
-        self.residual = ContactTorque(arm, estimator)
+        self.residual = ContactTorque(arm, estimator, torque_source)
         self.holds_object = arm.held_object_length > 0 if holds_object is None \
             else bool(holds_object)
         self.one_per_attempt = one_per_attempt

@@ -39,7 +39,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState, TimeReference
 from std_msgs.msg import String
 
-from contact_path_teach.core.contact import ESTIMATORS
+from contact_path_teach.core.contact import ESTIMATORS, TORQUE_SOURCES
 from contact_path_teach.core.monitor import ContactMonitor
 from contact_path_teach.nodes.common import (
     CONTACT_HISTORY_DEPTH,
@@ -58,6 +58,7 @@ from contact_path_teach.nodes.common import (
     stamp_to_ns,
 )
 from contact_path_teach.runner import load_params
+from contact_path_teach.sim.arm_sim import SimParams
 
 __all__ = ['ContactDetectorNode', 'main']
 
@@ -68,14 +69,23 @@ class ContactDetectorNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('contact_detector', **kwargs)
         params_file = declare(self, 'params_file', '',
-                              'teaching.yaml whose sim: thresholds and debounce are the '
-                              'defaults of the two parameters below; empty = the package '
-                              "config/teaching.yaml (the in-process detector's values)")
+                              'teaching.yaml whose sim: values are the defaults of the '
+                              'parameters below; empty = the package config/teaching.yaml '
+                              "(the in-process detector's values)")
         sim = load_params(params_file or None)[1]
-        thresholds = declare(self, 'thresholds', [float(v) for v in sim.thresholds],
-                             '|tau_c| per joint (joint1..joint6) above which a sample counts '
-                             'as touching [N m]', allowed=Allowed(low=0.0, low_open=True,
-                                                                  length=6))
+        self.arm_name = declare(self, 'arm', '',
+                                'arm file (config/arms/<arm>.yaml, or a path) with what '
+                                'robot_description does not say; empty = the one named after '
+                                "robot_description's robot [-]")
+        self.thresholds_param = declare(
+            self, 'thresholds', [float(v) for v in (sim.thresholds or ())] or [0.0],
+            '|tau_c| per joint above which a sample counts as touching [N m]; [0.0] = the '
+            "arm file's (measured on that arm)", allowed=Allowed(low=0.0))
+        torque_source = declare(self, 'torque_source', str(sim.torque_source),
+                                f'what joint_states effort holds, one of {list(TORQUE_SOURCES)}:'
+                                ' a joint torque sensor (link side) or the motor torque '
+                                '(inverse dynamics then adds the rotor inertia) [-]',
+                                allowed=Allowed(choices=TORQUE_SOURCES))
         debounce = declare(self, 'debounce', int(sim.debounce),
                            'consecutive samples over a threshold that confirm a contact '
                            '[samples]', allowed=Allowed(low=1, high=1000))
@@ -102,8 +112,8 @@ class ContactDetectorNode(Node):
                        'a current-to-torque constant where it is a motor current (UR: A)',
                        allowed=Allowed(low=0.0, low_open=True))
         self.frame_id = declare(self, 'frame_id', FRAME_ID, 'frame of contact estimates [-]')
-        self.thresholds = np.asarray(thresholds, float)
         self.debounce = int(debounce)
+        self.torque_source = torque_source
         self.effort_gain = np.asarray(gain, float)
         self.estimator = estimator
         self.monitor: ContactMonitor | None = None
@@ -135,8 +145,8 @@ class ContactDetectorNode(Node):
         self.create_subscription(JointState, 'joint_states', self._on_joint_state,
                                  reliable_qos(1000))
         serve_endpoints(self)
-        self.get_logger().info(f'thresholds {thresholds} N m, debounce {debounce} samples, '
-                               f'estimator {estimator}; waiting for robot_description')
+        self.get_logger().info(f'debounce {debounce} samples, estimator {estimator}, torque '
+                               f'source {torque_source}; waiting for robot_description')
 
     def _warn_once(self, key: str, text: str) -> None:
         if key not in self._warned:
@@ -145,19 +155,33 @@ class ContactDetectorNode(Node):
 
     # --- inputs --------------------------------------------------------------------------
     def _on_description(self, msg: String) -> None:
-        arm = arm_from_description_message(self, msg)
+        arm = arm_from_description_message(self, msg, self.arm_name)
         if arm is None:
+            return
+        thresholds = np.asarray(self.thresholds_param, float)
+        if np.all(thresholds == 0):
+            try:
+                thresholds = np.asarray(SimParams().for_arm(arm.spec, arm.nq).thresholds)
+            except ValueError as exc:
+                self.get_logger().error(f'cannot use robot_description: {exc}')
+                return
+        if thresholds.shape != (arm.nq,) or np.any(thresholds <= 0):
+            self.get_logger().error(f'cannot use robot_description: parameter thresholds has '
+                                    f'{thresholds.size} value(s) for the {arm.nq} joints of '
+                                    f'{arm.spec.name}, all > 0 needed')
             return
         if self.effort_gain.size not in (1, len(arm.joint_names)):
             self.get_logger().error(f'effort_gain has {self.effort_gain.size} values; the arm '
                                     f'has {len(arm.joint_names)} joints: one, or one per joint')
             return
         self.arm = arm
-        self.monitor = ContactMonitor(arm, self.thresholds, self.debounce, self.estimator,
-                                      one_per_attempt=self.use_follow)
+        self.monitor = ContactMonitor(arm, thresholds, self.debounce, self.estimator,
+                                      one_per_attempt=self.use_follow,
+                                      torque_source=self.torque_source)
         self.reader = JointStateReader(arm.joint_names)
-        self.get_logger().info(f'arm model: joints {arm.joint_names}, holds object: '
-                               f'{self.monitor.holds_object}')
+        self.get_logger().info(f'arm model {arm.spec.name}: joints {arm.joint_names}, holds '
+                               f'object: {self.monitor.holds_object}; thresholds '
+                               f'{thresholds.tolist()} N m')
 
     def _on_follow_state(self, msg: FollowState) -> None:
         if not self.use_follow:

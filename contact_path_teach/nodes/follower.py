@@ -84,15 +84,21 @@ class FollowerNode(Node):
                               'teaching.yaml whose sim: section gives the defaults (speeds, '
                               'ramps, force limit, back-off); empty = the package '
                               'config/teaching.yaml')
-        defaults = FollowerParams.from_sim(load_params(params_file or None)[1])
-        values = {}
+        self.sim_params = load_params(params_file or None)[1]
+        defaults = FollowerParams.from_sim(self.sim_params)
+        self.tuned = {}
         for name, text in TUNABLE.items():
             default = getattr(defaults, name)
             allowed = None if isinstance(default, bool) else Allowed(low=0.0)
-            values[name] = declare(self, name, default, text, allowed=allowed)
-        self.params = FollowerParams(**{**vars(defaults), **values})
-        if self.params.hand_speed <= 0 or self.params.return_speed <= 0:
+            self.tuned[name] = declare(self, name, default, text, allowed=allowed)
+        if self.tuned['hand_speed'] <= 0 or self.tuned['return_speed'] <= 0:
             raise ContactPathTeachError('hand_speed and return_speed must be > 0')
+        self.arm_name = declare(self, 'arm', '',
+                                'arm file (config/arms/<arm>.yaml, or a path) with what '
+                                'robot_description does not say (the measured impact force '
+                                "per speed); empty = the one named after robot_description's "
+                                'robot [-]')
+        self.params: FollowerParams | None = None      # the arm's values need the arm
         self.controller_name = declare(self, 'controller', DEFAULT_CONTROLLER,
                                        "the arm's joint_trajectory_controller: commands go to "
                                        '<controller>/joint_trajectory [-]')
@@ -142,9 +148,15 @@ class FollowerNode(Node):
 
     # --- inputs ------------------------------------------------------------------------
     def _on_description(self, msg: String) -> None:
-        arm = arm_from_description_message(self, msg)
+        arm = arm_from_description_message(self, msg, self.arm_name)
         if arm is None:
             return
+        try:
+            sim = self.sim_params.for_arm(arm.spec, arm.nq)
+        except ValueError as exc:
+            self.get_logger().error(f'cannot use robot_description: {exc}')
+            return
+        self.params = FollowerParams.from_sim(sim, **self.tuned)
         names = [n for n in self.joint_names_param if n] or list(arm.joint_names)
         if len(names) != len(arm.joint_names):
             self.get_logger().error(f'joint_names has {len(names)} names, the model '
@@ -255,7 +267,7 @@ class FollowerNode(Node):
             return
         write_json(self.state_file, {
             'controller': self.controller_name, 'joint_names': list(f.joint_names),
-            'dt': self.dt, 'parameters': vars(self.params), 'phase': f.phase,
+            'dt': self.dt, 'parameters': vars(f.params), 'phase': f.phase,
             'attempt': f.attempt, 'attempts': [a.to_dict() for a in f.attempts],
             'commands': [{'kind': kind, 'start_ns': c.start_ns, 'points': len(c.times_ns),
                           'duration_ns': c.duration_ns} for kind, c in f.commands],

@@ -6,9 +6,10 @@ What a real arm's driver with a ``joint_state_broadcaster`` and a
 and the controller's topic ``<controller>/joint_trajectory`` (trajectory_msgs/JointTrajectory:
 joints matched by name, points interpolated in time, rejected as the Jazzy controller rejects;
 core.controller says how). It knows nothing of control points or contacts: the follower node
-drives it, as it drives a real arm. Only a simulator has the extras: ``/clock``,
-``robot_description`` (the scene MJCF), ``sim/ground_truth`` (MuJoCo's contact list at every
-step with an arm-scene contact, JSON, for reports only).
+drives it, as it drives a real arm. ``robot_description`` is the arm's URDF, as a driver's
+robot_state_publisher offers it. Only a simulator has the extras: ``/clock``, ``sim/scene``
+(the compiled MJCF scene with the obstacles, latched) and ``sim/ground_truth`` (MuJoCo's
+contact list at every step with an arm-scene contact, JSON), for reports and pictures only.
 
 Time: the simulation steps only while the controller has trajectory points ahead and then
 waits, time standing still, for the next trajectory (``pause_when_idle``), republishing its
@@ -175,6 +176,8 @@ class SimBridge(Node):
         self.clock_pub = self.create_publisher(Clock, '/clock', reliable_qos(2000))
         self.desc_pub = self.create_publisher(String, 'robot_description', latched_qos())
         self.truth_pub = self.create_publisher(String, 'sim/ground_truth', reliable_qos(2000))
+        # the compiled scene (arm + obstacles, MJCF): for pictures and replays only
+        self.scene_pub = self.create_publisher(String, 'sim/scene', latched_qos())
         self.command_topic = f'{self.controller_name}/joint_trajectory'
         # as the JTC subscribes (SystemDefaultsQoS: reliable, volatile, depth 10)
         self.create_subscription(JointTrajectory, self.command_topic, self._on_trajectory,
@@ -195,14 +198,16 @@ class SimBridge(Node):
         self._js_msg = JointState()
         self._js_msg.name = self.joint_names
         self._published = {'joint_states': 0, '/clock': 0, 'sim/ground_truth': 0,
-                           'robot_description': 0, 'joint_states (paused)': 0}
+                           'robot_description': 0, 'sim/scene': 0, 'joint_states (paused)': 0}
         self._rejections: list[str] = []
 
         serve_endpoints(self)
         self.arm.reset(self.q0, self.settle_s)
         self._last_ns = self.arm.time_ns
-        self.desc_pub.publish(String(data=self.sim.scene_path.read_text()))
+        self.desc_pub.publish(String(data=self.sim.robot_description))
         self._published['robot_description'] += 1
+        self.scene_pub.publish(String(data=self.sim.scene_path.read_text()))
+        self._published['sim/scene'] += 1
         self._worker = threading.Thread(target=self._run, name='sim', daemon=True)
         self._worker.start()
         self.get_logger().info(
