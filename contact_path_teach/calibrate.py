@@ -22,8 +22,8 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from contact_path_teach.arms import load_arm
-from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.contact import ContactDetector, ContactTorque
+from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.trajectory import path_trajectory, retime
 from contact_path_teach.scenarios import Scenario, builtin_scenarios, load_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator, SimParams

@@ -18,11 +18,12 @@ def _first_contact(scenario, point_period_s, joint_names=None):
     """The first contact of the taught path through the controller, as the loop finds it."""
     _, params = load_params()
     sim = ArmSimulator(scenario, params)
+    params = sim.params                      # with the arm's gains and thresholds
     arm = ControlledArm(sim, joint_names)
     q0 = sim.arm.ik_tool_down(scenario.waypoints[0])[0]
     arm.reset(q0)
     monitor = ContactMonitor(sim.arm, params.thresholds, params.debounce, params.estimator,
-                             scenario.holds_object)
+                             scenario.holds_object, torque_source=params.torque_source)
     fparams = replace(FollowerParams.from_sim(params), point_period_s=point_period_s)
     # the follower names the model's joints in model order; the controller takes them by name
     # in its own order
