@@ -291,14 +291,16 @@ def test_thresholds_from_the_free_motion_of_the_bag(sessions):
     """contact-path-teach thresholds: the detector's estimate over the samples while
     following. The attempt that reached the goal stays under the thresholds it ran with; the
     first attempt holds its contact's tau_c."""
-    from contact_path_teach.calibrate import free_motion_residual
+    from contact_path_teach.arms import load_arm
+    from contact_path_teach.calibrate import free_motion_of_bag
     from contact_path_teach.runner import load_params
-    ros, _, out, _ = sessions
-    thresholds = np.array(load_params()[1].thresholds)
-    free = free_motion_residual(out / 'bag', attempts=[ros['corrections'] + 1])
+    ros, _, out, scenario = sessions
+    thresholds = np.array(load_params()[1].for_arm(load_arm(load_scenario(scenario).arm))
+                          .thresholds)
+    free = free_motion_of_bag(out / 'bag', attempts=[ros['corrections'] + 1])
     assert free['samples'] > 1000
     assert np.all(np.array(free['max_abs_tau_c']) < thresholds)
-    touched = free_motion_residual(out / 'bag', attempts=[1])
+    touched = free_motion_of_bag(out / 'bag', attempts=[1])
     contact_tau = np.abs(ros['contacts'][0]['tau'])
     assert np.all(np.array(touched['max_abs_tau_c']) >= contact_tau - 1e-9)
     assert np.any(np.array(touched['max_abs_tau_c']) > thresholds)
