@@ -1,4 +1,5 @@
-"""`contact-path-teach`: run, session, experiment, generate, calibrate, plot, replay.
+"""`contact-path-teach`: run, session, experiment, generate, calibrate, thresholds, plot, replay,
+export.
 
 Also `python -m contact_path_teach`.
 """
@@ -265,12 +266,42 @@ def cmd_replay(args: argparse.Namespace) -> int:
     print(f'{res["corrections"]} correction(s) replayed from {args.bag}: max difference '
           f'{res["max_difference_mm"]:.3f} mm -> {"REPRODUCED" if ok else "DIFFERENT"} '
           f'(tolerance {args.tolerance_mm} mm)')
+    if res['commands']:
+        worst = res['path_command_max_rad']
+        print(f'{res["commands"]} commanded trajectories recorded; the path trajectory of '
+              f'{res["path_commands_found"]} of {res["corrections"] + 1} attempts computed '
+              'again and found among them' +
+              (f' (max difference {worst:.1e} rad)' if worst is not None else ''))
     if args.plot:
         from contact_path_teach.plot import plot_report
         out = Path(args.out or Path(args.bag).parent / 'replay')
         for p in plot_report(res['report'], out):
             print(p)
     return 0 if ok else 1
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from contact_path_teach.export import export_session
+    res = export_session(args.session, args.out)
+    print(f'final path from {res["source"]}: {res["points"]} points, '
+          f'{res["duration_s"]:.2f} s, joints {res["joint_names"]}')
+    print(f'written: {res["yaml"]}\n         {res["csv"]}')
+    print('send it (the arm at rest at the taught start): ros2 topic pub --once '
+          f'/{args.controller}/joint_trajectory trajectory_msgs/msg/JointTrajectory '
+          f'"$(cat {res["yaml"]})"')
+    return 0
+
+
+def cmd_thresholds(args: argparse.Namespace) -> int:
+    from contact_path_teach.calibrate import free_motion_of_bag
+    res = free_motion_of_bag(args.bag, args.estimator, args.effort_gain or [1.0],
+                             args.attempt or None, args.torque_source, args.arm or '')
+    print(f'{res["samples"]} samples while following ({res["estimator"]} estimate):')
+    for name, peak in zip(res['joint_names'], res['max_abs_tau_c']):
+        print(f'  {name}: max |tau_c| {peak:.3f} N m -> threshold {args.margin * peak:.3f}')
+    print('thresholds: [' + ', '.join(f'{args.margin * p:.3f}' for p in res['max_abs_tau_c'])
+          + ']   # contact_detector thresholds [N m]')
+    return 0
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
@@ -331,6 +362,7 @@ def cmd_session(args: argparse.Namespace) -> int:
                              respawn=() if args.no_respawn else RESPAWN,
                              planner_timeout_s=args.planner_timeout,
                              joint_states_timeout_s=args.joint_states_timeout,
+                             controller=args.controller, arm_params=args.arm_params,
                              log=lambda line: print(line, flush=True))
     print(_summary(report))
     print(f'session folder: {args.out}')
@@ -375,7 +407,35 @@ def build_parser() -> argparse.ArgumentParser:
     ses.add_argument('--joint-states-timeout', type=float, default=20.0,
                      help='fail if no joint_states come for this long while the arm should '
                      'move [s]')
+    ses.add_argument('--controller', default='joint_trajectory_controller',
+                     help="name of the simulator's joint_trajectory_controller")
+    ses.add_argument('--arm-params', help='parameter file every node but the simulator and '
+                     'the recorder reads last (as launch arm_params:=)')
     ses.set_defaults(func=cmd_session)
+    ex = sub.add_parser('export', help='the final path of a session as JointTrajectory YAML '
+                        'and CSV')
+    ex.add_argument('session', help='a session folder (with bag/ or report.json), a bag or '
+                    'a report.json')
+    ex.add_argument('--out', help='folder for final_path.yaml and final_path.csv (default: '
+                    'the session folder)')
+    ex.add_argument('--controller', default='joint_trajectory_controller',
+                    help='controller name for the printed ros2 topic pub line')
+    ex.set_defaults(func=cmd_export)
+    th = sub.add_parser('thresholds', help='contact thresholds from the bag of a free-motion '
+                        'run')
+    th.add_argument('bag', help='the bag of a session with no obstacle in reach')
+    th.add_argument('--estimator', choices=('inverse_dynamics', 'gravity'),
+                    default='inverse_dynamics')
+    th.add_argument('--effort-gain', type=float, nargs='+',
+                    help='N m per unit of joint_states.effort (one, or one per joint)')
+    th.add_argument('--margin', type=float, default=2.0,
+                    help='thresholds = margin x the largest |tau_c| of free motion')
+    th.add_argument('--attempt', type=int, action='append',
+                    help='only this attempt (repeatable; default: every attempt)')
+    th.add_argument('--torque-source', choices=('joint_sensor', 'motor'),
+                    default='joint_sensor', help='what joint_states effort holds')
+    th.add_argument('--arm', help="arm file (config/arms/); default: robot_description's robot")
+    th.set_defaults(func=cmd_thresholds)
     plo = sub.add_parser('plot', help='pictures of a report, a session or an experiment folder')
     plo.add_argument('source', help='report.json, a session folder or an experiment folder')
     plo.add_argument('--out', help='folder for the pictures (default: beside the source)')
