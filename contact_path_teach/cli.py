@@ -309,7 +309,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     paths = write_scenarios(args.seed, args.count, args.out,
                             progress=lambda i, n, name: _progress(i, n, name, t0),
-                            arm=args.arm or DEFAULT_ARM)
+                            arm=args.arm or DEFAULT_ARM, resume=args.resume)
     sys.stderr.write('\n')
     print(f'{len(paths)} scenarios (seed {args.seed}, arm {args.arm or DEFAULT_ARM}) written to '
           f'{args.out}')
@@ -455,6 +455,8 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument('--count', type=int, default=60)
     gen.add_argument('--out', default='out/generated')
     gen.add_argument('--arm', help='arm the scenarios are for (config/arms/); default arm6')
+    gen.add_argument('--resume', action='store_true',
+                     help='keep the scenario files already in --out, write the missing ones')
     gen.set_defaults(func=cmd_generate)
     cal = sub.add_parser('calibrate', help="contact thresholds from a free-motion run of an "
                          "arm's patterns")

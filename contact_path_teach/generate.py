@@ -34,7 +34,8 @@ __all__ = ['CLEARANCE', 'KINDS', 'generate_scenario', 'write_scenarios']
 
 KINDS = ('hand', 'object', 'upper_arm', 'forearm')
 CLEARANCE = 0.015      # witness path and start/goal keep this far from the obstacle [m]
-MAX_TRIES = 400
+MAX_TRIES = 2000       # candidates per scenario (a valid one ends the search: the count of
+                       # tries changes no scenario that is found sooner)
 
 
 def first_parts(sim: ArmSimulator, kind: str) -> set[str]:
@@ -162,12 +163,23 @@ def generate_scenario(seed: int, index: int, arm: str = DEFAULT_ARM) -> Scenario
 
 
 def write_scenarios(seed: int, count: int, out: str | Path, progress=None,
-                    arm: str = DEFAULT_ARM) -> list[Path]:
-    """Writes ``count`` scenarios of ``seed`` for ``arm`` as YAML files into ``out``."""
+                    arm: str = DEFAULT_ARM, resume: bool = False) -> list[Path]:
+    """Writes ``count`` scenarios of ``seed`` for ``arm`` as YAML files into ``out``;
+    ``resume``: keep the files of a previous run (a scenario depends only on seed, index and
+    arm) and write the missing ones."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
+    spec = load_arm(arm)
+    prefix = '' if spec.name == DEFAULT_ARM else f'{spec.name}_'
     for i in range(count):
+        if resume:
+            done = sorted(out.glob(f'{prefix}gen_s{seed}_{i:03d}_*.yaml'))
+            if done:
+                paths.append(done[0])
+                if progress:
+                    progress(i + 1, count, done[0].stem)
+                continue
         scenario = generate_scenario(seed, i, arm)
         path = out / f'{scenario.name}.yaml'
         with open(path, 'w') as f:

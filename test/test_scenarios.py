@@ -5,8 +5,10 @@ import numpy as np
 import pytest
 
 from contact_path_teach.core.errors import ScenarioError
+from contact_path_teach.generate import CLEARANCE, first_parts
 from contact_path_teach.scenarios import builtin_scenarios, load_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator
+from contact_path_teach.sim.sweep import sweep_path
 
 
 def test_ten_builtin_patterns_cover_the_parts(pattern_paths):
@@ -29,6 +31,40 @@ def test_patterns_are_well_posed(pattern_paths):
             sim.data.qpos[sim.qadr] = qi
             mujoco.mj_forward(sim.model, sim.data)
             assert sim.ground_truth() == [], f'{path.name}: start or goal in collision'
+
+
+@pytest.mark.parametrize('arm', ['ur5', 'panda'])
+def test_each_arm_has_ten_patterns_as_designed(arm):
+    """The ten patterns of another arm (tools/design_arm_patterns.py): the same kinds of
+    contact as the reference arm's; start and goal clear, the taught path's first contact on
+    the intended part, the witness path free (checked in MuJoCo)."""
+    paths = builtin_scenarios(arm)
+    assert [p.stem for p in paths] == [f'pattern{i:02d}' for i in range(1, 11)]
+    reference = [load_scenario(p).expect['part'] for p in builtin_scenarios()]
+    for path, ref_part in zip(paths, reference):
+        scenario = load_scenario(path)
+        # pattern09 (box for the hand, pipe for the upper arm) may meet the pipe first on an
+        # arm whose upper arm stands over the base (tools/design_arm_patterns.py)
+        allowed = {ref_part, 'arm'} if path.stem == 'pattern09' else {ref_part}
+        assert scenario.arm == arm and scenario.expect['part'] in allowed, path
+        sim = ArmSimulator(scenario)
+        pts = scenario.waypoints
+        for p in (pts[0], pts[-1]):
+            assert sweep_path(sim, np.array([p, p + 1e-3]), samples=2,
+                              margin=0.9 * CLEARANCE).free, f'{path}: start or goal'
+        taught = sweep_path(sim, pts)
+        kind = scenario.expect['part']
+        if kind == 'arm':
+            kind = sim.spec.part_of_link(scenario.expect['link']).name
+        assert taught.first_hit is not None, path
+        assert {b for b, _ in taught.first_parts} <= first_parts(sim, kind), path
+        witness = np.vstack([pts[:1], scenario.witness, pts[-1:]])
+        assert sweep_path(sim, witness, margin=0.9 * CLEARANCE).free, f'{path}: witness'
+        # followed in MuJoCo (PD, the arm's thresholds), the first touch is on that part too
+        result = sim.follow_path(pts, sim.arm.ik_tool_down(pts[0])[0])
+        contact = result.contact
+        assert contact is not None and contact.true_part == scenario.expect['part'], path
+        assert contact.true_link in first_parts(sim, kind), path
 
 
 @pytest.mark.parametrize('text, field', [

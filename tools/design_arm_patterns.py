@@ -152,7 +152,17 @@ def _check(data: dict, kind: str) -> tuple[bool, str, dict]:
     return True, f'first contact at sample {taught.first_hit} on {sorted(touched)}', data
 
 
-def _arm_pattern(name: str, ref, base: dict) -> list[tuple[bool, str, dict]]:
+def _arm_pattern(name: str, ref, base: dict, out: Path) -> list[tuple[bool, str, dict]]:
+    if name == 'pattern10':
+        # an elbow that only moves forward as the hand reaches out (Panda) sweeps the spot of
+        # any block near it all along the path: then pattern06's cell, the object held
+        candidates = _arm_pattern_kind(name, ref, base, 'forearm', VARIANTS[:4])
+        if candidates[-1][0] or not (out / 'pattern06.yaml').is_file():
+            return candidates
+        cell = yaml.safe_load((out / 'pattern06.yaml').read_text())
+        data = dict(base, waypoints=cell['waypoints'], obstacles=cell['obstacles'])
+        ok, why, data = _check(data, 'forearm')
+        return candidates + [(ok, why, dict(data, **{'from': 'pattern06'}))]
     if name != 'pattern09':
         return _arm_pattern_kind(name, ref, base, ARM_PATTERNS[name][0])
     # two obstacles, the hand's box first; an upper arm that stands over the base reaches a
@@ -163,13 +173,15 @@ def _arm_pattern(name: str, ref, base: dict) -> list[tuple[bool, str, dict]]:
     return candidates + _arm_pattern_kind(name, ref, base, 'upper_arm')
 
 
-def _arm_pattern_kind(name: str, ref, base: dict, kind: str
-                      ) -> list[tuple[bool, str, dict]]:
+def _arm_pattern_kind(name: str, ref, base: dict, kind: str,
+                      only: tuple | None = None) -> list[tuple[bool, str, dict]]:
     part, shapes, us, fs = ARM_PATTERNS[name]
     candidates: list[tuple[bool, str, dict]] = []
     variants = [(0.0, v, None) for v in ARM_VARIANTS] + \
         [(0.0, (1.0, dz), radius) for radius, dz in RADII] + \
         [(a, v, None) for a in ARCS[1:] for v in ARM_VARIANTS]
+    if only is not None:
+        variants = [(0.0, v, None) for v in only]
     for arc, (scale, dz), radius in variants:
         points = _moved(ref.waypoints, scale, dz, arc)
         if radius is not None:
@@ -203,13 +215,19 @@ def _arm_pattern_kind(name: str, ref, base: dict, kind: str
 def _description(name: str, ref, data: dict) -> str:
     """The reference pattern's description, or what the obstacle chosen for this arm does."""
     shape = data.get('shape')
+    if name == 'pattern09':
+        arm_obstacle = 'a block in front of' if shape == 'block_front' else 'a pipe for'
+        if data['expect']['part'] == 'arm':
+            return f'Two obstacles: {arm_obstacle} the upper arm first, then a box for the hand.'
+        return f'Two obstacles: a box for the hand, then {arm_obstacle} the upper arm.'
     if shape == 'block_front':
         return ('The upper arm leans into a block in front of it while the hand sweeps '
                 'sideways far out.')
-    if name == 'pattern09' and data['expect']['part'] == 'arm':
-        return 'Two obstacles: a pipe for the upper arm first, then a box for the hand.'
     if shape == 'block_below':
         return 'The forearm comes down on a block while the hand reaches out and down.'
+    if data.get('from') == 'pattern06':
+        return ('The forearm meets a hanging block while the held object is carried out and '
+                'down.')
     return ref.description
 
 
@@ -252,7 +270,7 @@ def design(arm: str, only: list[str] | None = None) -> list[Path]:
                 if candidates[-1][0]:
                     break
         else:
-            candidates = _arm_pattern(name, ref, base)
+            candidates = _arm_pattern(name, ref, base, out)
         ok, why, data = candidates[-1]
         if not ok:
             reasons = sorted({w for _, w, _ in candidates})

@@ -20,5 +20,7 @@ armature: 0.1                                 # reflected rotor inertia in MuJoC
 sim:                                          # overrides of config/teaching.yaml sim:
   kp: [1200.0, 1200.0, 600.0, 100.0, 100.0, 40.0]
   kd: [80.0, 80.0, 40.0, 6.0, 6.0, 2.5]
-  thresholds: [1.5, 1.5, 1.0, 0.5, 0.5, 0.3]
+  # contact-path-teach calibrate --arm ur5: 2x the largest free-motion |tau_c| at realistic
+  # noise along the ten patterns (0.41 1.48 1.01 0.30 0.17 0.14 N m); 0 false contacts at 2x
+  thresholds: [0.9, 3.0, 2.1, 0.6, 0.4, 0.3]
   impact_force_per_speed: 1200.0

@@ -290,10 +290,11 @@ class PathObjective:
         """theta^q = IK(x^q) (Eq. 11) of (B, K, 3) evaluation points: (theta (B, K, n),
         reach excess (B, K)).
 
-        Closed form: the branch continuous along each path from q_start. Numeric: the first
-        path scored is solved along its length from q_start (ArmModel.ik_tool_down); every
-        path after it starts its iterations from that joint path at the same spline
-        parameter, so each stays on its branch at the cost of a few iterations.
+        Closed form: the branch continuous along each path from q_start. Numeric: the path the
+        search starts from (``anchor``) is solved along its length from q_start
+        (ArmModel.ik_tool_down); every other path starts its iterations from that joint path
+        at the same spline parameter, moved to first order toward its own points, so each
+        stays on the branch at the cost of two or three iterations.
         """
         if self.arm.spec.ik == 'closed_form':
             return self.arm.ik_tool_down(xq, self.q_start)
@@ -302,9 +303,13 @@ class PathObjective:
             ref = sample_spline(self.points(self.v_anchor), self.params.n_q)
             anchor = self.arm.ik_tool_down(ref, self.q_start)[0]
             self._ik_anchor['q'] = anchor
+            self._ik_anchor['x'], self._ik_anchor['map'] = \
+                self.arm.numeric_ik.first_order(anchor)
         k = xq.shape[-2]
         rows = np.rint(np.linspace(0.0, anchor.shape[0] - 1, k)).astype(int)
-        return self.arm.ik_from(xq, anchor[rows], iterations=8, tolerance=IK_SEARCH_TOLERANCE)
+        dx = xq - self._ik_anchor['x'][rows]
+        guess = anchor[rows] + np.einsum('kij,...kj->...ki', self._ik_anchor['map'][rows], dx)
+        return self.arm.ik_from(xq, guess, iterations=8, tolerance=IK_SEARCH_TOLERANCE)
 
     @property
     def v_anchor(self) -> np.ndarray:

@@ -67,12 +67,23 @@ class SerialChain:
         self.axes = np.array(axes)                # (n, 3) joint axis in its own frame
         self.tip_rot = frame.placement.rotation.copy()
         self.tip_trans = frame.placement.translation.copy()
-        # Rodrigues: R_placement Rot(axis, q) = R_p (I + s K + (1 - c) K^2), K = [axis]x,
-        # = (R_p + R_p K^2) - c R_p K^2 + s R_p K with constant matrices per joint
-        skew = np.array([pin.skew(a) for a in self.axes])
-        self._b = self.rot @ skew
-        self._c = self.rot @ skew @ skew
-        self._ac = self.rot + self._c
+        # Each joint j gets a frame B_j = [u v a_j] with its axis a_j as z, so that
+        # Rot(a_j, q) = B_j Rz(q) B_j^T. The world rotation is carried as F_j = R_j B_j, and
+        # F_j = F_(j-1) C_j Rz(q_j) with the constant C_j = B_(j-1)^T R_placement,j B_j: one
+        # product with a constant matrix and a rotation of two columns per joint, and the
+        # joint's world axis is F_j's third column.
+        bases = [np.eye(3)]
+        for a in self.axes:
+            helper = np.eye(3)[int(np.argmin(np.abs(a)))]
+            u = np.cross(a, helper)
+            u /= np.linalg.norm(u)
+            bases.append(np.column_stack([u, np.cross(a, u), a]))
+        self._basis = np.array(bases[1:])                                  # (n, 3, 3)
+        self._c = np.array([bases[j].T @ self.rot[j] @ bases[j + 1] for j in range(self.n)])
+        self._t = np.array([bases[j].T @ self.trans[j] for j in range(self.n)])
+        last = bases[self.n].T
+        self._tip_t = last @ self.tip_trans
+        self._tip_r = last @ self.tip_rot
 
     def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """World poses for (..., n) joint angles.
@@ -84,22 +95,27 @@ class SerialChain:
         shape = q.shape[:-1]
         flat = q.reshape(-1, self.n)
         m = flat.shape[0]
-        # each rotation's rows stacked: r is (3m, 3), so a product with a constant matrix is
-        # one BLAS call instead of m small ones; cos, sin repeated per row to match
-        c = np.repeat(np.cos(flat), 3, axis=0)
-        s = np.repeat(np.sin(flat), 3, axis=0)
-        r = np.tile(np.eye(3), (m, 1))
+        c, s = np.cos(flat), np.sin(flat)
+        f = np.broadcast_to(np.eye(3), (m, 3, 3))
         p = np.zeros((m, 3))
         origins = np.empty((m, self.n, 3))
         axes = np.empty((m, self.n, 3))
         for j in range(self.n):
-            p = p + (r @ self.trans[j]).reshape(m, 3)
-            r = (r @ self._ac[j]) - c[:, j, None] * (r @ self._c[j]) \
-                + s[:, j, None] * (r @ self._b[j])
+            # the batch's matrices as stacked rows (3m, 3): products with a constant matrix
+            # are one BLAS call
+            rows = np.ascontiguousarray(f).reshape(3 * m, 3)
+            p = p + (rows @ self._t[j]).reshape(m, 3)
+            g = (rows @ self._c[j]).reshape(m, 3, 3)
+            f = np.empty((m, 3, 3))
+            cj, sj = c[:, j, None], s[:, j, None]
+            f[:, :, 0] = cj * g[:, :, 0] + sj * g[:, :, 1]
+            f[:, :, 1] = cj * g[:, :, 1] - sj * g[:, :, 0]
+            f[:, :, 2] = g[:, :, 2]
             origins[:, j] = p
-            axes[:, j] = (r @ self.axes[j]).reshape(m, 3)
-        hand = p + (r @ self.tip_trans).reshape(m, 3)
-        rot = (r @ self.tip_rot).reshape(m, 3, 3)
+            axes[:, j] = g[:, :, 2]
+        rows = f.reshape(3 * m, 3)
+        hand = p + (rows @ self._tip_t).reshape(m, 3)
+        rot = (rows @ self._tip_r).reshape(m, 3, 3)
         return (origins.reshape(shape + (self.n, 3)), axes.reshape(shape + (self.n, 3)),
                 hand.reshape(shape + (3,)), rot.reshape(shape + (3, 3)))
 
@@ -159,6 +175,16 @@ class ToolDownIK:
             (rot[..., 2, :] * d[0] - rot[..., 0, :] * d[2]).sum(axis=-1),
             (rot[..., 0, :] * d[1] - rot[..., 1, :] * d[0]).sum(axis=-1)], axis=-1)
         return np.concatenate([e_pos, self.w * e_rot], axis=-1), e_rot, fk
+
+    def first_order(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Hand points (..., 3) at ``q`` (..., n) and the map (..., n, 3) from a hand motion dx
+        (tool orientation held) to the joint motion J^+ [dx; 0]: a warm start for points
+        near these."""
+        _, _, (origins, axes, hand, _) = self.errors(q, np.zeros(np.shape(q)[:-1] + (3,)))
+        jac = self.chain.jacobian(origins, axes, hand)
+        jt = np.swapaxes(jac, -1, -2)
+        pinv = jt @ np.linalg.inv(jac @ jt + np.eye(6) * self.damping ** 2)
+        return hand, pinv[..., :, :3]
 
     def solve(self, x: np.ndarray, q0: np.ndarray, iterations: int = 30) -> IKResult:
         """IK for hand points (..., 3) from initial guesses (..., n) (broadcast)."""

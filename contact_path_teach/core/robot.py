@@ -41,6 +41,8 @@ IK_REACHED = 1e-4
 # numeric IK along a path: neighbouring samples whose joints differ by more than this [rad]
 # (plus what the hand's step explains) are on different branches
 BRANCH_JUMP = 0.05
+# null-space pull per iteration in sequential continuation (4 iterations a sample)
+SEQUENTIAL_NULL_GAIN = 0.005
 
 
 @dataclass(frozen=True)
@@ -287,7 +289,31 @@ class ArmModel:
         q_anchor = np.stack(q_anchor, axis=-2)                 # (..., A, n)
         guess = _interp_rows(np.arange(k), np.array(anchors), q_anchor)
         res = self.numeric_ik.solve(x, guess, 30)
-        return res.q, _excess(res.position_error)
+        jump = np.max(np.abs(np.diff(res.q, axis=-2)), axis=(-2, -1))
+        if np.all(jump <= BRANCH_JUMP + 8.0 * step) or self.numeric_ik.null_gain == 0.0:
+            return res.q, _excess(res.position_error)
+        # still a jump: the redundancy resolution's optimum itself jumps (the posture the
+        # pull converges to switches sides, measured on the Panda: joint 1 by 0.8 rad within
+        # 2 mm of hand motion). Follow the self-motion instead, sample by sample from the one
+        # before, with a weak pull toward home (2 % per sample at most)
+        return self._ik_sequential(x, res.q[..., 0, :])
+
+    def _ik_sequential(self, x: np.ndarray, q_first: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        ik = self.numeric_ik
+        saved = ik.null_gain
+        ik.null_gain = SEQUENTIAL_NULL_GAIN
+        try:
+            q_prev = q_first
+            qs, errs = [], []
+            for i in range(x.shape[-2]):
+                res = ik.solve(x[..., i, :], q_prev, 4 if i else 30)
+                q_prev = res.q
+                qs.append(res.q)
+                errs.append(res.position_error)
+        finally:
+            ik.null_gain = saved
+        return np.stack(qs, axis=-2), _excess(np.stack(errs, axis=-1))
 
     def _ik_closed_form(self, x: np.ndarray, q_ref: np.ndarray | None
                         ) -> tuple[np.ndarray, np.ndarray]:

@@ -100,3 +100,22 @@ def test_model_without_hand_site(tmp_path, arm_model_path):
     bad.write_text(arm_model_path.read_text().replace('name="flange"', 'name="tip"'))
     with pytest.raises(ModelError, match="no site or link named 'flange'"):
         ArmModel(bad)
+
+
+def test_panda_path_ik_follows_the_self_motion_across_a_posture_switch():
+    """Panda pattern09's taught path crosses a point where the null-space pull's optimum
+    switches sides (joint 1 by 0.8 rad within 2 mm of hand motion when every sample is solved
+    on its own); the path IK must not jump there, and still put the hand on every sample."""
+    from contact_path_teach.core.path import sample_spline
+    from contact_path_teach.core.robot import BRANCH_JUMP
+    from contact_path_teach.scenarios import builtin_scenarios, load_scenario
+    from contact_path_teach.sim.arm_sim import ArmSimulator
+    scenario = load_scenario([p for p in builtin_scenarios('panda') if p.stem == 'pattern09'][0])
+    arm = ArmSimulator(scenario).arm
+    dense = sample_spline(scenario.waypoints, 800)
+    q, excess = arm.ik_tool_down(dense, arm.ik_tool_down(dense[0])[0])
+    step = np.max(np.linalg.norm(np.diff(dense, axis=0), axis=1))
+    assert np.max(np.abs(np.diff(q, axis=0))) <= BRANCH_JUMP + 8.0 * step
+    assert np.all(excess < 0)
+    hand = np.array([arm.hand_position(qi) for qi in q])
+    assert np.max(np.linalg.norm(hand - dense, axis=1)) < 2e-4
