@@ -68,6 +68,7 @@ class Contact:
     true_link_index: int | None = None
     true_position: list[float] | None = None
     true_force_n: float | None = None
+    true_obstacle: str | None = None    # the scene geom touched (obstacle name, or 'floor')
 
     def to_dict(self) -> dict[str, Any]:
         out = asdict(self)

@@ -10,7 +10,7 @@ import copy
 from dataclasses import dataclass, field, fields, replace
 import math
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 from scipy.linalg import null_space
@@ -22,10 +22,14 @@ from contact_path_teach.core.errors import ScenarioError
 from contact_path_teach.core.path import pack_via, path_length, sample_spline, unpack_via
 from contact_path_teach.core.robot import ArmModel
 
+if TYPE_CHECKING:
+    from contact_path_teach.core.body import ArmBody, BodyObstacle, PlanePatch
+
 __all__ = ['CostContact', 'CostParams', 'METHODS', 'PathObjective', 'g1_window',
            'make_cost_contact', 'repeat_weights']
 
-METHODS = ('joint', 'hand')   # 'joint': with g1^theta; 'hand': the paper's "without"
+METHODS = ('joint', 'hand')
+BOOL_FIELDS = ('free_space',)   # 'joint': with g1^theta; 'hand': the paper's "without"
 
 
 @dataclass
@@ -49,6 +53,33 @@ class CostParams:
     a_limits: float = 50.0          # steepness [1/rad]
     limit_margin: float = 0.1       # the penalty is 0.5 this far inside a limit [rad]
     inner_radius: float = 0.15      # ... and this close to the base axis (joint 1 spins) [m]
+    # Extension (issue 14): a contact within sigma/2 of earlier ones of its space counts
+    # 1 + repeat_gain * (their number) times (repeat_weights); 0 = the paper's plain max
+    repeat_gain: float = 1.0
+    # Extension (issue 14), G7, the body cost: every part of the arm keeps clear of where each
+    # contact puts an obstacle (core/body.py contact_obstacles); alpha_body = 0 = off
+    alpha_body: float = 30.0        # weight of G7, the chance of meeting a known obstacle
+    a_body: float = 100.0           # steepness of G7 in the clearance [1/m]
+    body_radius: float = 0.03       # radius of the obstacle capsule a contact puts ahead [m]
+    body_lookahead: float = 0.03    # the touching part's motion over this much hand path [m]
+    # Extension (issue 14): the arm's sweep on every executed pass (and its start and goal
+    # poses) is known free: G7's obstacle pieces inside it are dropped (core/body.py refute)
+    free_space: bool = True
+    # Extension (issue 14): a contact that pushed down (within plane_angle of gravity) puts a
+    # horizontal surface of plane_radius across under the touching part in G7; 0 = off
+    plane_radius: float = 0.3       # [m]
+    plane_angle: float = 0.5235987756   # pi/6 [rad]
+    # Extension (issue 14): below the lowest point the arm has been (its start and goal poses
+    # and every executed pass), less below_margin, G7 has a soft surface of below_weight:
+    # things rest on surfaces, and the space under what is known free is the likeliest to
+    # hold one; 0 = off
+    below_weight: float = 0.5
+    below_margin: float = 0.02      # [m]
+    # Extension (issue 14), G8: a path that touched touches again where it did (the scene
+    # does not move): L gets alpha_tabu exp(-d^2 / 2 tabu_width^2) for each followed path that
+    # ended in a contact, d the RMS distance of the via points from its; 0 = off
+    alpha_tabu: float = 20.0
+    tabu_width: float = 0.02        # [m]
     extra: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @classmethod
@@ -72,6 +103,11 @@ class CostParams:
                     raise ScenarioError(f'{source}: alpha must be 5 finite numbers >= 0, '
                                         f'got {value!r}')
                 kwargs[name] = alpha
+            elif name in BOOL_FIELDS:
+                if not isinstance(value, bool):
+                    raise ScenarioError(f'{source}: {name} must be true or false, '
+                                        f'got {value!r}')
+                kwargs[name] = value
             elif name in ('n_q', 'max_corrections'):
                 if isinstance(value, bool) or not isinstance(value, int) or value < \
                         (2 if name == 'n_q' else 0):
@@ -79,7 +115,9 @@ class CostParams:
                                         f'>= {2 if name == "n_q" else 0}, got {value!r}')
                 kwargs[name] = value
             else:
-                may_be_zero = name in ('alpha_limits', 'limit_margin', 'inner_radius')
+                may_be_zero = name in ('alpha_limits', 'limit_margin', 'inner_radius',
+                                       'repeat_gain', 'alpha_body', 'plane_radius',
+                                       'below_weight', 'below_margin', 'alpha_tabu')
                 low_ok = (lambda x: x >= 0) if may_be_zero else (lambda x: x > 0)
                 if isinstance(value, bool) or not isinstance(value, (int, float)) or \
                         not math.isfinite(value) or not low_ok(value):
@@ -154,7 +192,7 @@ def repeat_weights(contacts: Sequence[CostContact], params: CostParams) -> list[
         radius = 0.5 * (params.sigma_x if c.space == 'hand' else params.sigma_theta)
         repeats = sum(1 for e in contacts[:i] if (e.space, e.joints) == (c.space, c.joints)
                       and np.linalg.norm(e.center - c.center) < radius)
-        out.append(replace(c, weight=1.0 + repeats))
+        out.append(replace(c, weight=1.0 + params.repeat_gain * repeats))
     return out
 
 
@@ -182,7 +220,11 @@ class PathObjective:
     """
 
     def __init__(self, arm: ArmModel, params: CostParams, initial_points: np.ndarray,
-                 contacts: Sequence[CostContact], q_start: np.ndarray | None = None) -> None:
+                 contacts: Sequence[CostContact], q_start: np.ndarray | None = None,
+                 body: 'ArmBody | None' = None,
+                 obstacles: Sequence['BodyObstacle'] = (),
+                 surfaces: Sequence['PlanePatch'] = (),
+                 touched: Sequence[np.ndarray] = ()) -> None:
         self.arm = arm
         self.params = params
         self.n_samples = params.n_q             # evaluation points; fewer only in coarse()
@@ -202,6 +244,30 @@ class PathObjective:
             self._groups.append((space, joints, np.array([c.center for c in members]),
                                  np.array([c.basis for c in members]),
                                  np.array([c.weight for c in members])))
+        # G7: the arm's capsules against the obstacle capsules the contacts put
+        self.body = body
+        on = body is not None and params.alpha_body > 0
+        self.obstacles = list(obstacles) if on else []
+        self.surfaces = list(surfaces) if on else []
+        if self.surfaces:
+            self._srf_p = np.array([x.point for x in self.surfaces])
+            self._srf_n = np.array([x.normal for x in self.surfaces])
+            self._srf_r = np.array([x.radius for x in self.surfaces])
+            self._srf_w = np.array([x.weight for x in self.surfaces])
+        if self.obstacles:
+            self._obs_a = np.array([o.a for o in self.obstacles])
+            self._obs_b = np.array([o.b for o in self.obstacles])
+            self._obs_r = np.array([o.radius for o in self.obstacles])
+            # each contact's pieces share its weight in proportion to their own
+            share: dict[int, float] = {}
+            for o in self.obstacles:
+                share[o.contact] = share.get(o.contact, 0.0) + o.weight
+            self._obs_p = np.array([o.weight / share[o.contact] * o.scale
+                                    for o in self.obstacles])
+        # G8: via vectors of the followed paths that ended in a contact
+        self.touched_points = list(touched)
+        self.touched = np.array([pack_via(t) for t in touched]) \
+            if len(touched) and params.alpha_tabu > 0 else np.zeros((0, 0))
         self.limit_mid = 0.5 * (arm.upper + arm.lower)
         self.limit_half = 0.5 * (arm.upper - arm.lower)
         self.evaluations = 0
@@ -233,7 +299,8 @@ class PathObjective:
         self._counter.evaluations += v.shape[0]
         pts = self.points(v)                                      # (B, N, 3)
         xq = sample_spline(pts, self.n_samples)                   # (B, Nq, 3)
-        need_ik = bool(self.joint_contacts) or p.alpha_limits > 0
+        need_ik = bool(self.joint_contacts) or p.alpha_limits > 0 or bool(self.obstacles) \
+            or bool(self.surfaces)
         theta_q, excess = self.arm.ik_tool_down(xq, self.q_start) if need_ik else (None, None)
         g1 = np.sum(self.g1_field(xq, theta_q), axis=-1)                          # Eq. 5
         g2 = np.sum(np.linalg.norm(pts - self.initial_points, axis=-1), axis=-1)  # Eq. 18
@@ -252,13 +319,56 @@ class PathObjective:
             g6 = g6 + np.sum(expit(p.a_m * (excess + 0.01)), axis=-1)
         else:
             g6 = np.zeros(v.shape[0])
+        g7 = self.body_field(theta_q) if self.obstacles or self.surfaces \
+            else np.zeros(v.shape[0])
+        if self.touched.size:
+            n_via = max(1, v.shape[1] // 3)
+            d2 = np.sum((v[:, None, :] - self.touched[None]) ** 2, axis=-1) / n_via
+            g8 = np.sum(np.exp(-d2 / (2.0 * p.tabu_width ** 2)), axis=-1)
+        else:
+            g8 = np.zeros(v.shape[0])
         if self.n_samples != p.n_q:                 # coarse(): ratio of sample spacings
             weight = (p.n_q - 1) / (self.n_samples - 1)
             g1, g5, g6 = (weight * g for g in (g1, g5, g6))
         a = p.alpha
         total = a[0] * g1 + a[1] * g2 + a[2] * g3 + a[3] * g4 + a[4] * g5 \
-            + p.alpha_limits * g6                                                  # Eq. 4 (+G6)
-        return {'G1': g1, 'G2': g2, 'G3': g3, 'G4': g4, 'G5': g5, 'G6': g6, 'L': total}
+            + p.alpha_limits * g6 + p.alpha_body * g7 + p.alpha_tabu * g8   # Eq. 4 (+G6-G8)
+        return {'G1': g1, 'G2': g2, 'G3': g3, 'G4': g4, 'G5': g5, 'G6': g6, 'G7': g7,
+                'G8': g8, 'L': total}
+
+    def body_field(self, theta_q: np.ndarray) -> np.ndarray:
+        """G7 for (B, K, n) path configurations: the chance that the path meets what the
+        contacts say is there, (B,).
+
+        A contact says an obstacle is somewhere along the touching part's capsule (core/body.py
+        contact_obstacles): each piece of it holds the obstacle with probability p_i (its
+        weight over its contact's, times the contact's weight), and the path meets piece i
+        with h_i = max over samples and arm capsules of s(-a_body * clearance), clearance the
+        distance between the surfaces [m] (0.5 touching, as g1 at a contact point).
+        G7 = sum_i p_i h_i + sum_j w_j h_j over the surface patches j: partly crossing a long
+        contact capsule costs part of it, and pieces every path passes (next to the start or
+        goal) cost the same for every path.
+        """
+        from contact_path_teach.core.body import segment_distance
+        a, b = self.body.segments(theta_q)                          # (B, K, C, 3)
+        total = np.zeros(theta_q.shape[0])
+        if self.obstacles:
+            d = segment_distance(a[..., :, None, :], b[..., :, None, :],
+                                 self._obs_a, self._obs_b)         # (B, K, C, O)
+            clear = np.min(d - self.body.radii[:, None], axis=(1, 2)) - self._obs_r
+            total = total + expit(-self.params.a_body * clear) @ self._obs_p
+        if self.surfaces:
+            ends = np.stack([a, b], axis=-2)                        # (B, K, C, 2, 3)
+            rel = ends[..., None, :] - self._srf_p                  # (B, K, C, 2, S, 3)
+            depth = np.einsum('...si,si->...s', rel, self._srf_n)
+            lateral = np.sqrt(np.maximum(np.einsum('...i,...i->...', rel, rel) - depth ** 2,
+                                         0.0))
+            clear = -depth - self.body.radii[:, None, None]
+            beyond = np.maximum(lateral - self._srf_r, 0.0)
+            g = expit(-self.params.a_body * clear) \
+                * np.exp(-beyond ** 2 / (2.0 * self.params.sigma_x ** 2))
+            total = total + np.max(g, axis=(1, 2, 3)) @ self._srf_w
+        return total
 
     def g1_field(self, xq: np.ndarray, theta_q: np.ndarray | None = None) -> np.ndarray:
         """max_i w_i g1(x, c_i) at (B, K, 3) hand points (theta_q: their IK) -> (B, K)."""

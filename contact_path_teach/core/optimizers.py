@@ -126,7 +126,7 @@ def multistart_lbfgs(obj: PathObjective, v0: np.ndarray, shift: float = 0.1,
 
 
 def batch_search(obj: PathObjective, v0: np.ndarray,
-                 scales: tuple[float, ...] = (0.06, 0.12, 0.2), step: float = 0.02,
+                 scales: tuple[float, ...] = (0.06, 0.12, 0.2, 0.3), step: float = 0.02,
                  min_step: float = 6e-3, max_iter: int = 60,
                  search_samples: int | None = 26,
                  pattern_lengths: tuple[float, ...] = (1.0, 2.0, 4.0),

@@ -13,6 +13,19 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
+from contact_path_teach.core.body import (
+    ArmBody,
+    BodyObstacle,
+    PlanePatch,
+    contact_obstacles,
+    contact_surface,
+    followed_joint_path,
+    grow_repeats,
+    refute,
+    lowest_known,
+    shrink_surface,
+    swept_capsules,
+)
 from contact_path_teach.core.contact import Contact, ContactDetector
 from contact_path_teach.core.costs import METHODS, CostParams, PathObjective, make_cost_contact
 from contact_path_teach.core.errors import UnreachableError
@@ -20,6 +33,9 @@ from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS, op
 from contact_path_teach.core.path import pack_via, validate_waypoints
 from contact_path_teach.core.robot import ArmModel
 from contact_path_teach.core.trajectory import JointTrajectory, path_trajectory
+
+# refute: a pass refutes the obstacle pieces it came within this share of their radius of
+REFUTE_CORE = 0.3
 
 __all__ = ['Correction', 'CorrectionPlanner', 'Follower', 'SessionResult', 'TeachingSession']
 
@@ -56,16 +72,108 @@ class CorrectionPlanner:
             arm.ik_tool_down(self.initial_points[0])[0]
         self.contacts: list[Contact] = []
         self.corrections: list[Correction] = []
+        self._body: ArmBody | None = None
+        self._obstacles: dict[tuple, list[BodyObstacle]] = {}
 
     @property
     def cap_reached(self) -> bool:
         return len(self.corrections) >= self.params.max_corrections
 
-    def objective(self, contacts: list[Contact] | None = None) -> PathObjective:
-        cost_contacts = [make_cost_contact(self.arm, c, self.method)
-                         for c in (self.contacts if contacts is None else contacts)]
+    @property
+    def body(self) -> ArmBody:
+        if self._body is None:
+            self._body = ArmBody(self.arm)
+        return self._body
+
+    def followed_points(self, i: int) -> np.ndarray | None:
+        """The control points the arm followed when contact ``i`` happened: the taught path,
+        then each correction's; None if the history does not say (contacts set by hand)."""
+        if i == 0:
+            return self.initial_points
+        return self.corrections[i - 1].points if i - 1 < len(self.corrections) else None
+
+    def body_obstacles(self, contacts: list[Contact], followed: list[np.ndarray] | None = None
+                       ) -> tuple[list[BodyObstacle], list[PlanePatch]]:
+        """G7's obstacle capsules and surfaces of every contact (extension; none when
+        alpha_body = 0)."""
+        p = self.params
+        if p.alpha_body <= 0 or not contacts:
+            return [], []
+        surfaces: list[PlanePatch] = []
+        passes = [followed[i] if followed is not None else self.followed_points(i)
+                  for i in range(len(contacts))]
+        down = self._down()
+        per_contact: list[list[BodyObstacle]] = []
+        for i, c in enumerate(contacts):
+            if passes[i] is None:               # where it was met is not known: no G7 of it
+                per_contact.append([])
+                continue
+            key = ('obstacle', i, c.theta.tobytes(), c.part, c.link_index,
+                   np.asarray(passes[i]).tobytes(), np.asarray(c.force).tobytes())
+            if key not in self._obstacles:
+                self._obstacles[key] = contact_obstacles(
+                    self.body, c.theta, c.part, c.link_index, passes[i], self.q_start,
+                    p.body_radius, p.body_lookahead, i, c.force)
+            per_contact.append(self._obstacles[key])
+            if p.plane_radius > 0:
+                patch = contact_surface(self.body, c.theta, c.part, c.link_index, c.force,
+                                        down, p.plane_angle, p.plane_radius, i)
+                if patch is not None:
+                    surfaces.append(patch)
+        if p.repeat_gain > 0:
+            per_contact = grow_repeats(per_contact, p.repeat_gain)
+        obstacles = [o for group in per_contact for o in group]
+        free = self.free_sweep(contacts, passes) if p.free_space or p.below_weight > 0 \
+            else None
+        if p.free_space:
+            obstacles = refute(obstacles, free)
+            surfaces = [shrink_surface(x, free) for x in surfaces]
+        if p.below_weight > 0:
+            surfaces.append(lowest_known(free, down, p.below_margin, p.below_weight))
+        return obstacles, surfaces
+
+    def _down(self) -> np.ndarray:
+        g = np.asarray(self.arm.model.gravity.linear, float)
+        return g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.array([0.0, 0.0, -1.0])
+
+    def objective(self, contacts: list[Contact] | None = None,
+                  followed: list[np.ndarray] | None = None) -> PathObjective:
+        """L for ``contacts`` (default: the history); ``followed``: the control points each
+        was met on (default: the taught path, then each correction's)."""
+        contacts = self.contacts if contacts is None else contacts
+        cost_contacts = [make_cost_contact(self.arm, c, self.method) for c in contacts]
+        obstacles, surfaces = self.body_obstacles(contacts, followed)
+        passes = [followed[i] if followed is not None else self.followed_points(i)
+                  for i in range(len(contacts))]
+        touched = [p for p in passes if p is not None and len(p) == len(self.initial_points)]
         return PathObjective(self.arm, self.params, self.initial_points, cost_contacts,
-                             self.q_start)
+                             self.q_start, self.body if obstacles or surfaces else None,
+                             obstacles, surfaces, touched)
+
+    def free_sweep(self, contacts: list[Contact], passes: list[np.ndarray]
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Capsules the arm is known to have occupied without a touch (extension): the start
+        pose, the goal pose (the operator taught it; a goal in contact has no solution) and
+        every executed pass up to its contact, about every 1 cm of hand path."""
+        parts = []
+        for i, c in enumerate(contacts):
+            if passes[i] is None:
+                continue
+            key = ('sweep', np.asarray(passes[i]).tobytes(), c.theta.tobytes())
+            if key not in self._obstacles:
+                q_path, _ = followed_joint_path(self.arm, passes[i], self.q_start, 0.01)
+                stop = int(np.argmin(np.linalg.norm(q_path - c.theta, axis=1)))
+                self._obstacles[key] = q_path[:stop]
+            parts.append(self._obstacles[key])
+        goal = followed_joint_path(self.arm, self.initial_points, self.q_start, 0.01)[0][-1]
+        ends = np.vstack([self.q_start[None], goal[None]])
+        passed = np.vstack(parts) if parts else np.zeros((0, len(self.q_start)))
+        a1, b1, r1 = swept_capsules(self.body, ends)
+        a2, b2, r2 = swept_capsules(self.body, passed)
+        # every path holds the start and goal poses: a piece they would touch at all is
+        # gone; on the passes, only pieces passed through (refute)
+        core = np.concatenate([np.full(len(r1), -1.0), np.full(len(r2), REFUTE_CORE)])
+        return (np.vstack([a1, a2]), np.vstack([b1, b2]), np.concatenate([r1, r2]), core)
 
     def feasible(self, points: np.ndarray) -> bool:
         """The follower's own check: every point of the dense path reachable, within limits."""
@@ -93,7 +201,8 @@ class CorrectionPlanner:
             stiff = replace(self.params, alpha=tuple(a),
                             alpha_limits=self.params.alpha_limits * scale)
             strict = PathObjective(self.arm, stiff, self.initial_points, obj.contacts,
-                                   self.q_start)
+                                   self.q_start, obj.body, obj.obstacles, obj.surfaces,
+                                   obj.touched_points)
             again = optimize(strict, res.v, self.optimizer)
             res = replace(again, wall_ms=res.wall_ms + again.wall_ms,
                           evaluations=res.evaluations + again.evaluations,

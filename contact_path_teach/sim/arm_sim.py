@@ -328,6 +328,7 @@ class ArmSimulator:
             contact.true_link_index = main.link_index
             contact.true_position = main.position
             contact.true_force_n = float(sum(c.normal_force_n for c in truth))
+            contact.true_obstacle = main.obstacle
         return contact
 
     def capped(self, traj: JointTrajectory) -> JointTrajectory:

@@ -1,0 +1,478 @@
+"""The arm's own volume as capsules, posed for whole batches of joint configurations.
+
+Extension, not in the paper (issue 14): the costs of the paper live in hand space or in the
+space of a few joints, so a correction that clears a contact of the hand can bring the forearm
+onto the same obstacle. The body cost (``costs.py``, G7) needs where every part of the arm is
+along a candidate path: this module gives each collision geometry of the robot description as
+a capsule (a segment and a radius) on its joint, and poses them with a forward kinematics
+vectorised over any batch of configurations (Pinocchio poses one configuration per call; the
+optimiser scores thousands per batch).
+
+Robot data only: geometries fixed to the world (the base, and in a scene file the obstacles)
+are left out, so nothing of the environment reaches the planner. Arm-agnostic: any serial
+chain of revolute joints; boxes, cylinders, capsules, spheres and meshes (their bounding box)
+become capsules along their longest axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from contact_path_teach.core.errors import ModelError
+from contact_path_teach.core.robot import ArmModel
+
+__all__ = ['ArmBody', 'Capsule', 'segment_distance']
+
+_AXES = {'X': (1.0, 0.0, 0.0), 'Y': (0.0, 1.0, 0.0), 'Z': (0.0, 0.0, 1.0)}
+
+
+@dataclass(frozen=True)
+class Capsule:
+    """A segment [a, b] in the frame of joint ``joint`` (1-based, Pinocchio's id) and a radius."""
+
+    name: str
+    joint: int
+    a: np.ndarray
+    b: np.ndarray
+    radius: float
+
+
+def _capsule(obj: pin.GeometryObject) -> Capsule:
+    """The capsule that holds a collision geometry: its longest axis and the radius across."""
+    geom = obj.geometry
+    kind = type(geom).__name__
+    if kind in ('Capsule', 'Cylinder'):
+        half = np.array([0.0, 0.0, float(geom.halfLength)])
+        radius = float(geom.radius)
+    elif kind == 'Sphere':
+        half, radius = np.zeros(3), float(geom.radius)
+    else:
+        if kind == 'Box':
+            centre, extent = np.zeros(3), np.asarray(geom.halfSide, float)
+        else:                               # meshes, convex hulls: the local bounding box
+            geom.computeLocalAABB()
+            box = geom.aabb_local
+            centre = 0.5 * (np.asarray(box.min_) + np.asarray(box.max_))
+            extent = 0.5 * (np.asarray(box.max_) - np.asarray(box.min_))
+        axis = int(np.argmax(extent))
+        others = [i for i in range(3) if i != axis]
+        half = np.zeros(3)
+        half[axis] = extent[axis]           # to the end faces; the radius holds the corners
+        radius = float(np.hypot(*extent[others]))
+        place = obj.placement
+        a = place.act(centre - half)
+        b = place.act(centre + half)
+        return Capsule(obj.name, int(obj.parentJoint), a, b, radius)
+    place = obj.placement
+    return Capsule(obj.name, int(obj.parentJoint), place.act(-half), place.act(half), radius)
+
+
+class ArmBody:
+    """Capsules of the arm's collision geometry and their poses for batches of configurations.
+
+    ``capsules`` come from the robot description's collision geometry on the arm's moving
+    joints (never the world-fixed ones); ``segments(q)`` poses them for (..., nq) joint
+    configurations in one numpy pass.
+    """
+
+    def __init__(self, arm: ArmModel, geometry: pin.GeometryModel | None = None) -> None:
+        self.arm = arm
+        model = arm.model
+        if geometry is None:
+            geometry = _collision_geometry(model, arm.path)
+        self.capsules = [_capsule(o) for o in geometry.geometryObjects if o.parentJoint > 0]
+        if not self.capsules:
+            raise ModelError(f'{arm.path}: no collision geometry on the arm\'s joints')
+        self.n_joints = model.njoints - 1
+        self._parents = [int(model.parents[i]) for i in range(1, model.njoints)]
+        self._placement_r = np.array([model.jointPlacements[i].rotation
+                                      for i in range(1, model.njoints)])
+        self._placement_p = np.array([model.jointPlacements[i].translation
+                                      for i in range(1, model.njoints)])
+        self._axes = np.array([_joint_axis(model, i) for i in range(1, model.njoints)])
+        self._q_index = [int(model.joints[i].idx_q) for i in range(1, model.njoints)]
+        self.joint_of = np.array([c.joint for c in self.capsules])
+        self.radii = np.array([c.radius for c in self.capsules])
+        self._a = np.array([c.a for c in self.capsules])
+        self._b = np.array([c.b for c in self.capsules])
+        self.names = [c.name for c in self.capsules]
+
+    def joint_frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World rotations (..., n, 3, 3) and origins (..., n, 3) of every joint frame."""
+        q = np.asarray(q, float)
+        shape = q.shape[:-1]
+        flat = q.reshape(-1, q.shape[-1])
+        n = flat.shape[0]
+        rot = np.empty((n, self.n_joints, 3, 3))
+        pos = np.empty((n, self.n_joints, 3))
+        for i in range(self.n_joints):
+            parent = self._parents[i] - 1
+            if parent < 0:
+                r0 = np.broadcast_to(self._placement_r[i], (n, 3, 3))
+                p0 = np.broadcast_to(self._placement_p[i], (n, 3))
+            else:
+                rp = rot[:, parent]
+                r0 = _matmul(rp, self._placement_r[i])
+                p0 = pos[:, parent] + (rp.reshape(-1, 3) @ self._placement_p[i]).reshape(n, 3)
+            rot[:, i] = _rotate_columns(r0, self._axes[i], flat[:, self._q_index[i]])
+            pos[:, i] = p0
+        return (rot.reshape(shape + (self.n_joints, 3, 3)),
+                pos.reshape(shape + (self.n_joints, 3)))
+
+    def segments(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Capsule end points in the world for (..., nq) configurations: two (..., C, 3)."""
+        rot, pos = self.joint_frames(q)
+        shape = rot.shape[:-3]
+        rot = rot.reshape((-1,) + rot.shape[-3:])
+        pos = pos.reshape((-1,) + pos.shape[-2:])
+        n, count = rot.shape[0], len(self.capsules)
+        a, b = np.empty((n, count, 3)), np.empty((n, count, 3))
+        for c in range(count):
+            j = self.joint_of[c] - 1
+            local = np.stack([self._a[c], self._b[c]], axis=1)             # (3, 2)
+            world = (np.ascontiguousarray(rot[:, j]).reshape(-1, 3) @ local).reshape(n, 3, 2)
+            a[:, c] = pos[:, j] + world[..., 0]
+            b[:, c] = pos[:, j] + world[..., 1]
+        return a.reshape(shape + (count, 3)), b.reshape(shape + (count, 3))
+
+    def select(self, joints: set[int] | None = None, names: set[str] | None = None
+               ) -> np.ndarray:
+        """Indices of the capsules on the given joints (1-based) or with the given names."""
+        out = [i for i, c in enumerate(self.capsules)
+               if (joints is not None and c.joint in joints)
+               or (names is not None and c.name in names)]
+        return np.array(out, dtype=int)
+
+
+def _collision_geometry(model: pin.Model, path: Path) -> pin.GeometryModel:
+    try:
+        if Path(path).suffix.lower() == '.urdf':
+            return pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.COLLISION)
+        return pin.buildGeomFromMJCF(model, str(path), pin.GeometryType.COLLISION)
+    except Exception as exc:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
+        raise ModelError(f'{path}: Pinocchio cannot read the collision geometry: {exc}') from exc
+
+
+def _joint_axis(model: pin.Model, i: int) -> np.ndarray:
+    joint = model.joints[i]
+    name = joint.shortname()
+    if joint.nq != 1 or joint.nv != 1:
+        raise ModelError(f'joint {model.names[i]} ({name}): the body model needs revolute '
+                         'joints with one coordinate')
+    for prefix in ('JointModelR', 'JointModelRUB'):
+        if name.startswith(prefix) and name[-1] in _AXES and len(name) == len(prefix) + 1:
+            return np.array(_AXES[name[-1]])
+    if name == 'JointModelRevoluteUnaligned':
+        data = joint.createData()
+        joint.calc(data, np.zeros(model.nq))
+        return np.asarray(data.S)[3:, 0].copy()
+    raise ModelError(f'joint {model.names[i]} ({name}): the body model needs revolute joints')
+
+
+def _matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) @ (3, 3) as one (3N, 3) @ (3, 3) product (stacked 3x3 products are slow)."""
+    return (np.ascontiguousarray(a).reshape(-1, 3) @ b).reshape(a.shape)
+
+
+def _rotate_columns(r: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """r @ Rot(axis, angle) for (N, 3, 3) r: for a principal axis, two columns mix."""
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    principal = np.flatnonzero(np.abs(axis) > 1 - 1e-12)
+    if principal.size == 1:
+        k = int(principal[0])
+        i, j = (k + 1) % 3, (k + 2) % 3
+        sign = float(np.sign(axis[k]))
+        out = np.empty_like(r) if r.flags.writeable else np.empty(r.shape)
+        out[:, :, k] = r[:, :, k]
+        out[:, :, i] = c * r[:, :, i] + sign * s * r[:, :, j]
+        out[:, :, j] = -sign * s * r[:, :, i] + c * r[:, :, j]
+        return out
+    skew = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                     [-axis[1], axis[0], 0.0]])
+    rk = _matmul(r, skew)
+    return r + s[..., None] * rk + (1.0 - c)[..., None] * _matmul(rk, skew)
+
+
+def segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray
+                     ) -> np.ndarray:
+    """Distance between segments [p1, q1] and [p2, q2], broadcast over leading axes (..., 3).
+
+    The closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9),
+    vectorised; degenerate segments (points) are handled.
+    """
+    d1, d2 = q1 - p1, q2 - p2
+    r = p1 - p2
+    a = np.einsum('...i,...i->...', d1, d1)
+    e = np.einsum('...i,...i->...', d2, d2)
+    f = np.einsum('...i,...i->...', d2, r)
+    c = np.einsum('...i,...i->...', d1, r)
+    b = np.einsum('...i,...i->...', d1, d2)
+    eps = 1e-12
+    safe_a = np.where(a > eps, a, 1.0)
+    safe_e = np.where(e > eps, e, 1.0)
+    denom = a * e - b * b
+    # both proper segments: the closest points of the lines, s clamped, then t
+    s = np.where(denom > eps, np.clip((b * f - c * e) / np.where(denom > eps, denom, 1.0),
+                                      0.0, 1.0), 0.0)
+    t = (b * s + f) / safe_e
+    # t outside [0, 1]: clamp it and recompute s for the clamped end
+    s = np.where(t < 0.0, np.clip(-c / safe_a, 0.0, 1.0),
+                 np.where(t > 1.0, np.clip((b - c) / safe_a, 0.0, 1.0), s))
+    t = np.clip(t, 0.0, 1.0)
+    # the second is a point: t = 0, s from the first; the first is a point: s = 0
+    s = np.where(e <= eps, np.clip(-c / safe_a, 0.0, 1.0), s)
+    t = np.where(e <= eps, 0.0, t)
+    t = np.where(a <= eps, np.clip(f / safe_e, 0.0, 1.0), t)
+    s = np.where(a <= eps, 0.0, s)
+    t = np.where((a <= eps) & (e <= eps), 0.0, t)
+    c1 = p1 + s[..., None] * d1
+    c2 = p2 + t[..., None] * d2
+    return np.linalg.norm(c1 - c2, axis=-1)
+
+
+@dataclass(frozen=True)
+class BodyObstacle:
+    """Where a contact says an obstacle is, in the world: a capsule [a, b] of radius ``radius``
+    against the leading side of the part that touched (see ``contact_obstacles``)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    radius: float
+    contact: int                    # index of the contact in the history
+    weight: float = 1.0             # prior of the obstacle being here, among its contact's
+    scale: float = 1.0              # the contact's weight (repeats count more)
+
+
+def contacted_capsules(body: ArmBody, part: str, link_index: int) -> np.ndarray:
+    """The capsules of the part a contact was decided on (core/contact.py's classes).
+
+    Held object: its own geometry; hand: the last two links but the held object; arm link k:
+    links k - 1 and k (the forearm line k = 4 of the reference arm is links 3 and 4; for the
+    upper arm k = 2 link 1 turns in place about its axis, and a capsule that does not move
+    along the path is dropped by ``contact_obstacles``). Taking the neighbour k + 1 as well
+    (a forearm touch at the elbow reads as an upper arm one) was tried and made upper arm
+    corrections too wide: 80 instead of 30 corrections on 30 generated upper arm scenarios.
+    """
+    from contact_path_teach.core.contact import PART_ARM, PART_OBJECT
+    held = {c.name for c in body.capsules if c.name.startswith('held_object')}
+    if part == PART_OBJECT:
+        return body.select(names=held)
+    k = body.n_joints if part != PART_ARM else int(link_index)
+    joints = {k - 1, k}
+    return np.array([i for i in body.select(joints=joints)
+                     if body.capsules[i].name not in held], dtype=int)
+
+
+def followed_joint_path(arm: ArmModel, points: np.ndarray, q_start: np.ndarray | None,
+                        spacing: float = 0.005) -> tuple[np.ndarray, np.ndarray]:
+    """The path a set of control points makes the arm follow: joint samples (M, n) about
+    ``spacing`` [m] of hand travel apart, and the hand's path length at each (M,)."""
+    from contact_path_teach.core.path import sample_spline
+    coarse = sample_spline(points, 101)
+    length = float(np.sum(np.linalg.norm(np.diff(coarse, axis=0), axis=1)))
+    dense = sample_spline(points, max(21, int(length / spacing) + 1))
+    q, _ = arm.ik_tool_down(dense, q_start)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    return q, s
+
+
+@dataclass(frozen=True)
+class PlanePatch:
+    """A surface a contact suggests: the half-space beyond ``point`` along ``normal`` (into the
+    obstacle), within ``radius`` of ``point`` across the normal."""
+
+    point: np.ndarray
+    normal: np.ndarray
+    radius: float
+    contact: int
+    weight: float = 1.0
+
+
+def contact_obstacles(body: ArmBody, theta: np.ndarray, part: str, link_index: int,
+                      followed: np.ndarray, q_start: np.ndarray | None, radius: float,
+                      lookahead: float, index: int = 0, force: np.ndarray | None = None,
+                      piece: float = 0.04, slow: float = 1.0 / 3.0,
+                      weigh_by_speed: bool = True) -> list[BodyObstacle]:
+    """Obstacle capsules from one contact: against the side of the touching part it pushed.
+
+    The arm stopped at ``theta`` on the path through the control points ``followed``. The
+    side of each capsule of the touching part (``contacted_capsules``) that met the obstacle
+    is given by the estimated force on the obstacle (``force``, from the joint torques:
+    within about 25 degrees of MuJoCo's contact normal on the generated scenarios, README),
+    taken across the capsule's axis; without a usable force, by the direction the part was
+    moving in over the next ``lookahead`` [m] of the hand's path. The obstacle is a capsule of
+    ``radius`` against that side, along the whole capsule (joint torques do not tell where
+    along a link the touch is, core/contact.py), cut into pieces of at most ``piece`` [m] so
+    that ``refute`` can take away those the arm is known to have passed through. A piece that
+    barely moves along the path (less than ``slow`` of its capsule's fastest point: near the
+    axis the link turns about, which any path turning that joint sweeps) is left out.
+    """
+    q_path, s = followed_joint_path(body.arm, followed, q_start)
+    theta = np.asarray(theta, float)
+    i = int(np.argmin(np.linalg.norm(q_path - theta, axis=1)))
+    n = q_path.shape[1]
+    ahead = float(min(s[i] + lookahead, s[-1]))
+    # at the very end of the path the motion is the one that led there
+    frm = s[i] if ahead - s[i] >= 0.5 * lookahead else float(max(s[i] - lookahead, 0.0))
+    q_from = np.array([np.interp(frm, s, q_path[:, j]) for j in range(n)])
+    q_to = np.array([np.interp(ahead, s, q_path[:, j]) for j in range(n)])
+    a_c, b_c = body.segments(theta)
+    a0, b0 = body.segments(q_from)
+    a1, b1 = body.segments(q_to)
+    caps = contacted_capsules(body, part, link_index)
+    moves = {c: (a1[c] - a0[c], b1[c] - b0[c]) for c in caps}
+    most = max((max(np.linalg.norm(da), np.linalg.norm(db)) for da, db in moves.values()),
+               default=0.0)
+    push = None
+    if force is not None and np.all(np.isfinite(force)) and np.linalg.norm(force) > 1e-6:
+        push = np.asarray(force, float) / np.linalg.norm(force)
+    out = []
+    if most < 1e-6:
+        return out
+    for c in caps:
+        da, db = moves[c]
+        na, nb = float(np.linalg.norm(da)), float(np.linalg.norm(db))
+        if max(na, nb) < 0.1 * most:          # turns in place (link 1 about its axis)
+            continue
+        ua = da / na if na >= 0.25 * max(na, nb) else db / nb
+        ub = db / nb if nb >= 0.25 * max(na, nb) else da / na
+        if push is not None:
+            axis = b_c[c] - a_c[c]
+            length = float(np.linalg.norm(axis))
+            side = push - (push @ axis) * axis / length ** 2 if length > 1e-9 else push
+            if np.linalg.norm(side) > 0.3:    # not a push on an end cap along the axis
+                ua = ub = side / np.linalg.norm(side)
+            else:
+                ua = ub = push
+        offset = body.radii[c] + radius
+        a, b = a_c[c] + offset * ua, b_c[c] + offset * ub
+        pieces = max(1, int(np.ceil(np.linalg.norm(b - a) / piece)))
+        u = np.linspace(0.0, 1.0, pieces + 1)
+        ends = a + u[:, None] * (b - a)
+        # how far each piece's middle moves: a piece near the axis the link turns about
+        # barely moves toward anything, and every path turning that joint sweeps it
+        mid = 0.5 * (u[1:] + u[:-1])
+        speed = np.linalg.norm(da[None] + mid[:, None] * (db - da)[None], axis=1)
+        out += [BodyObstacle(ends[k], ends[k + 1], radius, index,
+                             float(speed[k] / max(na, nb)) if weigh_by_speed else 1.0)
+                for k in range(pieces) if speed[k] >= slow * max(na, nb)]
+    return out
+
+
+def contact_surface(body: ArmBody, theta: np.ndarray, part: str, link_index: int,
+                    force: np.ndarray | None, down: np.ndarray, max_angle: float,
+                    radius: float, index: int = 0) -> PlanePatch | None:
+    """A horizontal surface under a contact that pushed down (within ``max_angle`` [rad] of
+    ``down``, the direction of gravity): things rest on surfaces, and a table or shelf seen at
+    one point is most likely wide. The patch is at the touching part's lowest point, of
+    ``radius`` [m] across; None for any other push."""
+    if force is None or not np.all(np.isfinite(force)) or np.linalg.norm(force) < 1e-6:
+        return None
+    push = np.asarray(force, float) / np.linalg.norm(force)
+    if float(push @ down) < np.cos(max_angle):
+        return None
+    caps = contacted_capsules(body, part, link_index)
+    if caps.size == 0:
+        return None
+    a, b = body.segments(np.asarray(theta, float))
+    # the touching part's lowest point: each capsule's support point along ``down``
+    support = [(a[c] if a[c] @ down >= b[c] @ down else b[c]) + body.radii[c] * down
+               for c in caps]
+    end = max(support, key=lambda x: float(x @ down))
+    return PlanePatch(end, np.asarray(down, float), radius, index)
+
+
+def swept_capsules(body: ArmBody, configurations: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                         np.ndarray]:
+    """The arm's capsules at each of (M, n) configurations: ends (M*C, 3) twice, radii."""
+    a, b = body.segments(np.asarray(configurations, float))
+    m = a.shape[0]
+    return a.reshape(-1, 3), b.reshape(-1, 3), np.tile(body.radii, m)
+
+
+def refute(obstacles: list[BodyObstacle],
+           free: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+           tolerance: float = 0.005) -> list[BodyObstacle]:
+    """The obstacle pieces the arm has not passed through.
+
+    ``free``: capsules the arm is known to have occupied without a touch (ends, radii, and a
+    share ``core`` of each: ``CorrectionPlanner.free_sweep``). A piece of radius rho is the
+    space an obstacle of up to that size may take; one whose axis a free capsule came within
+    its own radius plus core rho of was passed through: the obstacle is not there. Passes
+    count with a core under 1: an obstacle smaller than a piece, next to the arm where it
+    stopped, would go with it. ``core`` < 0 stands for all of rho less ``tolerance`` [m]:
+    the start and goal poses, which every path holds.
+    """
+    if not obstacles:
+        return []
+    fa, fb, fr, fcore = free
+    oa = np.array([o.a for o in obstacles])
+    ob = np.array([o.b for o in obstacles])
+    orad = np.array([o.radius for o in obstacles])
+    keep = np.ones(len(obstacles), bool)
+    for start in range(0, len(fa), 4096):            # bounded memory on long histories
+        sl = slice(start, start + 4096)
+        d = segment_distance(oa[:, None], ob[:, None], fa[None, sl], fb[None, sl])
+        reach = np.where(fcore[None, sl] < 0, orad[:, None] - tolerance,
+                         fcore[None, sl] * orad[:, None])
+        keep &= ~np.any(d < fr[None, sl] + reach, axis=1)
+    return [o for k, o in enumerate(obstacles) if keep[k]]
+
+
+def shrink_surface(patch: PlanePatch, free: tuple[np.ndarray, ...],
+                   tolerance: float = 0.005, least: float = 0.05) -> PlanePatch:
+    """The patch no wider than the free space allows: where the arm has been beyond the
+    surface (more than ``tolerance``), the surface is not; the patch keeps at least ``least``
+    [m] of radius, the contact itself."""
+    fa, fb, fr = free[:3]
+    ends = np.vstack([fa, fb])
+    depth = (ends - patch.point) @ patch.normal + np.concatenate([fr, fr])
+    beyond = ends[depth > tolerance]
+    if beyond.size == 0:
+        return patch
+    rel = beyond - patch.point
+    lateral = np.linalg.norm(rel - np.outer(rel @ patch.normal, patch.normal), axis=1)
+    radius = float(np.clip(lateral.min() - least, least, patch.radius))
+    return replace(patch, radius=radius)
+
+
+def lowest_known(free: tuple[np.ndarray, ...], down: np.ndarray,
+                 margin: float, weight: float) -> PlanePatch:
+    """A soft surface ``margin`` [m] under the lowest point of the known free space, of any
+    width, ``weight`` < 1: under what the arm has swept nothing is known, and that is where
+    tables and shelves are (gravity). ``contact`` = -1: no contact of its own."""
+    fa, fb, fr = free[:3]
+    depth = np.maximum(fa @ down, fb @ down) + fr
+    k = int(np.argmax(depth))
+    ends = fa[k] if fa[k] @ down >= fb[k] @ down else fb[k]
+    point = ends + (fr[k] + margin) * down
+    return PlanePatch(point, np.asarray(down, float), 1e3, -1, weight)
+
+
+def grow_repeats(per_contact: list[list[BodyObstacle]], gain: float = 1.0
+                 ) -> list[list[BodyObstacle]]:
+    """Repeated contacts close together: a contact whose pieces come within their radius of
+    an earlier contact's weighs 1 + gain * (number of such earlier contacts) (as
+    repeat_weights does for g1): the obstacle is surely there, and larger than one contact
+    shows."""
+    out = []
+    for j, group in enumerate(per_contact):
+        repeats = 0
+        for earlier in per_contact[:j]:
+            if not group or not earlier:
+                continue
+            a1 = np.array([o.a for o in group])[:, None]
+            b1 = np.array([o.b for o in group])[:, None]
+            a2 = np.array([o.a for o in earlier])[None]
+            b2 = np.array([o.b for o in earlier])[None]
+            reach = np.array([o.radius for o in group])[:, None] \
+                + np.array([o.radius for o in earlier])[None]
+            if np.any(segment_distance(a1, b1, a2, b2) < reach):
+                repeats += 1
+        scale = 1.0 + gain * repeats
+        out.append([replace(o, scale=o.scale * scale) for o in group] if repeats else group)
+    return out
