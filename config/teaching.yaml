@@ -11,11 +11,29 @@ costs:
   a_m: 100.0                # steepness of the reach penalty G5 [1/m]
   n_q: 101                  # evaluation points on the spline
   max_corrections: 10       # cap on corrections
-  # extension (not in the paper): G6 keeps the path's IK inside the joint limits; 0 = paper
+  # Extensions (not in the paper; contact_path_teach/profiles.py lists them, config/paper.yaml
+  # switches them all off). G6 keeps the path's IK inside the joint limits; 0 = paper
   alpha_limits: 5.0         # weight of G6
   a_limits: 50.0            # steepness [1/rad]
   limit_margin: 0.1         # G6 is 0.5 this far inside a limit [rad]
   inner_radius: 0.15        # ... and this close to the base axis [m]
+  feasibility_retries: 2    # an optimum out of reach is solved again with G5, G6 x10, x100; 0 = paper
+  repeat_gain: 1.0          # a repeated contact counts 1 + repeat_gain x repeats (G1, G7); 0 = paper
+  # G7, the body cost: every part of the arm keeps off where contacts put obstacles; 0 = paper
+  alpha_body: 30.0          # weight of G7 (the chance of meeting a known obstacle)
+  a_body: 100.0             # steepness in the clearance [1/m]
+  body_radius: 0.03         # radius of the obstacle balls a contact puts against the part [m]
+  body_lookahead: 0.03      # the part's motion over this much hand path gives its leading side [m]
+  body_neighbour: 0.35      # share of an arm contact's obstacle on the next link class out
+  push_direction: true      # obstacle on the side the torque-estimated force pushed (false: motion)
+  free_space: true          # executed passes, start and goal are free: obstacles there go
+  plane_radius: 0.3         # a downward push puts a horizontal surface this wide into G7 [m]; 0 = off
+  plane_angle: 0.5235987756 # pi/6, "downward": within this of gravity [rad]
+  below_weight: 0.5         # soft surface under the lowest known free point; 0 = off
+  below_margin: 0.02        # ... this far under it [m]
+  # G8: a path that touched is not taken again
+  alpha_tabu: 20.0          # weight; 0 = paper
+  tabu_width: 0.02          # RMS via point distance it falls off over [m]
 # sim: follower, sensors and detector (contact_path_teach/sim/arm_sim.py SimParams).
 sim:
   hand_speed: 0.05          # [m/s]

@@ -234,13 +234,32 @@ def segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndar
     return np.linalg.norm(c1 - c2, axis=-1)
 
 
+def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances of (P, 3) points from segments [a, b] of shape (..., 3): (..., P).
+
+    Two matrix products carry the batch (|a - p|^2 = |a|^2 - 2 a.p + |p|^2), so many
+    segments against a few points cost about one pass over the segments.
+    """
+    points = np.asarray(points, float)
+    d = b - a
+    dd = np.maximum(np.einsum('...i,...i->...', d, d), 1e-18)[..., None]
+    ad = np.einsum('...i,...i->...', a, d)[..., None]
+    aa = np.einsum('...i,...i->...', a, a)[..., None]
+    pd = d @ points.T                                              # (..., P)
+    ap = a @ points.T
+    pp = np.einsum('ij,ij->i', points, points)
+    t = np.clip((pd - ad) / dd, 0.0, 1.0)
+    # |a + t d - p|^2 = |a - p|^2 + 2 t d.(a - p) + t^2 |d|^2
+    sq = aa - 2.0 * ap + pp + 2.0 * t * (ad - pd) + t * t * dd
+    return np.sqrt(np.maximum(sq, 0.0))
+
+
 @dataclass(frozen=True)
 class BodyObstacle:
-    """Where a contact says an obstacle is, in the world: a capsule [a, b] of radius ``radius``
-    against the leading side of the part that touched (see ``contact_obstacles``)."""
+    """Where a contact says an obstacle may be, in the world: a ball of ``radius`` at
+    ``center`` against the side of the part that touched (see ``contact_obstacles``)."""
 
-    a: np.ndarray
-    b: np.ndarray
+    center: np.ndarray
     radius: float
     contact: int                    # index of the contact in the history
     weight: float = 1.0             # prior of the obstacle being here, among its contact's
@@ -296,7 +315,8 @@ def contact_obstacles(body: ArmBody, theta: np.ndarray, part: str, link_index: i
                       followed: np.ndarray, q_start: np.ndarray | None, radius: float,
                       lookahead: float, index: int = 0, force: np.ndarray | None = None,
                       piece: float = 0.04, slow: float = 1.0 / 3.0,
-                      weigh_by_speed: bool = True) -> list[BodyObstacle]:
+                      weigh_by_speed: bool = True, neighbour: float = 0.0
+                      ) -> list[BodyObstacle]:
     """Obstacle capsules from one contact: against the side of the touching part it pushed.
 
     The arm stopped at ``theta`` on the path through the control points ``followed``. The
@@ -304,12 +324,14 @@ def contact_obstacles(body: ArmBody, theta: np.ndarray, part: str, link_index: i
     is given by the estimated force on the obstacle (``force``, from the joint torques:
     within about 25 degrees of MuJoCo's contact normal on the generated scenarios, README),
     taken across the capsule's axis; without a usable force, by the direction the part was
-    moving in over the next ``lookahead`` [m] of the hand's path. The obstacle is a capsule of
-    ``radius`` against that side, along the whole capsule (joint torques do not tell where
-    along a link the touch is, core/contact.py), cut into pieces of at most ``piece`` [m] so
-    that ``refute`` can take away those the arm is known to have passed through. A piece that
+    moving in over the next ``lookahead`` [m] of the hand's path. The obstacle is a row of
+    balls of ``radius``, at most ``piece`` [m] apart, against that side, along the whole
+    capsule (joint torques do not tell where along a link the touch is, core/contact.py), so
+    that ``refute`` can take away those the arm is known to have passed through. A ball that
     barely moves along the path (less than ``slow`` of its capsule's fastest point: near the
-    axis the link turns about, which any path turning that joint sweeps) is left out.
+    axis the link turns about, which any path turning that joint sweeps) is left out; the
+    others weigh in proportion to how fast they move (a fast point sweeps more space, and
+    meets an obstacle placed anywhere in it more often).
     """
     q_path, s = followed_joint_path(body.arm, followed, q_start)
     theta = np.asarray(theta, float)
@@ -320,17 +342,37 @@ def contact_obstacles(body: ArmBody, theta: np.ndarray, part: str, link_index: i
     frm = s[i] if ahead - s[i] >= 0.5 * lookahead else float(max(s[i] - lookahead, 0.0))
     q_from = np.array([np.interp(frm, s, q_path[:, j]) for j in range(n)])
     q_to = np.array([np.interp(ahead, s, q_path[:, j]) for j in range(n)])
-    a_c, b_c = body.segments(theta)
-    a0, b0 = body.segments(q_from)
-    a1, b1 = body.segments(q_to)
-    caps = contacted_capsules(body, part, link_index)
-    moves = {c: (a1[c] - a0[c], b1[c] - b0[c]) for c in caps}
-    most = max((max(np.linalg.norm(da), np.linalg.norm(db)) for da, db in moves.values()),
-               default=0.0)
     push = None
     if force is not None and np.all(np.isfinite(force)) and np.linalg.norm(force) > 1e-6:
         push = np.asarray(force, float) / np.linalg.norm(force)
-    out = []
+    frames = (body.segments(theta), body.segments(q_from), body.segments(q_to))
+    caps = contacted_capsules(body, part, link_index)
+    out = _balls(body, caps, frames, push, radius, index, piece, slow, weigh_by_speed)
+    from contact_path_teach.core.contact import PART_ARM
+    if part == PART_ARM and neighbour > 0:
+        # the next class out: a touch near the joint between them reads as this class
+        held = {c.name for c in body.capsules if c.name.startswith('held_object')}
+        k = int(link_index)
+        nxt = np.array([i for i in body.select(joints={k + 1, k + 2})
+                        if body.capsules[i].name not in held], dtype=int)
+        more = _balls(body, nxt, frames, push, radius, index, piece, slow, weigh_by_speed)
+        if more and out:
+            own = sum(o.weight for o in out)
+            other = sum(o.weight for o in more)
+            out = [replace(o, weight=o.weight * (1.0 - neighbour) / own) for o in out] + \
+                [replace(o, weight=o.weight * neighbour / other) for o in more]
+    return out
+
+
+def _balls(body: ArmBody, caps: np.ndarray, frames: tuple, push: np.ndarray | None,
+           radius: float, index: int, piece: float, slow: float, weigh_by_speed: bool
+           ) -> list[BodyObstacle]:
+    """contact_obstacles' rows of balls for the capsules ``caps``."""
+    (a_c, b_c), (a0, b0), (a1, b1) = frames
+    moves = {c: (a1[c] - a0[c], b1[c] - b0[c]) for c in caps}
+    most = max((max(np.linalg.norm(da), np.linalg.norm(db)) for da, db in moves.values()),
+               default=0.0)
+    out: list[BodyObstacle] = []
     if most < 1e-6:
         return out
     for c in caps:
@@ -352,14 +394,40 @@ def contact_obstacles(body: ArmBody, theta: np.ndarray, part: str, link_index: i
         a, b = a_c[c] + offset * ua, b_c[c] + offset * ub
         pieces = max(1, int(np.ceil(np.linalg.norm(b - a) / piece)))
         u = np.linspace(0.0, 1.0, pieces + 1)
-        ends = a + u[:, None] * (b - a)
-        # how far each piece's middle moves: a piece near the axis the link turns about
-        # barely moves toward anything, and every path turning that joint sweeps it
-        mid = 0.5 * (u[1:] + u[:-1])
-        speed = np.linalg.norm(da[None] + mid[:, None] * (db - da)[None], axis=1)
-        out += [BodyObstacle(ends[k], ends[k + 1], radius, index,
+        centres = a + u[:, None] * (b - a)
+        # how far each point moves: one near the axis the link turns about barely moves
+        # toward anything, and every path turning that joint sweeps it
+        speed = np.linalg.norm(da[None] + u[:, None] * (db - da)[None], axis=1)
+        out += [BodyObstacle(centres[k], radius, index,
                              float(speed[k] / max(na, nb)) if weigh_by_speed else 1.0)
-                for k in range(pieces) if speed[k] >= slow * max(na, nb)]
+                for k in range(pieces + 1) if speed[k] >= slow * max(na, nb)]
+    return out
+    for c in caps:
+        da, db = moves[c]
+        na, nb = float(np.linalg.norm(da)), float(np.linalg.norm(db))
+        if max(na, nb) < 0.1 * most:          # turns in place (link 1 about its axis)
+            continue
+        ua = da / na if na >= 0.25 * max(na, nb) else db / nb
+        ub = db / nb if nb >= 0.25 * max(na, nb) else da / na
+        if push is not None:
+            axis = b_c[c] - a_c[c]
+            length = float(np.linalg.norm(axis))
+            side = push - (push @ axis) * axis / length ** 2 if length > 1e-9 else push
+            if np.linalg.norm(side) > 0.3:    # not a push on an end cap along the axis
+                ua = ub = side / np.linalg.norm(side)
+            else:
+                ua = ub = push
+        offset = body.radii[c] + radius
+        a, b = a_c[c] + offset * ua, b_c[c] + offset * ub
+        pieces = max(1, int(np.ceil(np.linalg.norm(b - a) / piece)))
+        u = np.linspace(0.0, 1.0, pieces + 1)
+        centres = a + u[:, None] * (b - a)
+        # how far each point moves: one near the axis the link turns about barely moves
+        # toward anything, and every path turning that joint sweeps it
+        speed = np.linalg.norm(da[None] + u[:, None] * (db - da)[None], axis=1)
+        out += [BodyObstacle(centres[k], radius, index,
+                             float(speed[k] / max(na, nb)) if weigh_by_speed else 1.0)
+                for k in range(pieces + 1) if speed[k] >= slow * max(na, nb)]
     return out
 
 
@@ -397,7 +465,7 @@ def swept_capsules(body: ArmBody, configurations: np.ndarray) -> tuple[np.ndarra
 def refute(obstacles: list[BodyObstacle],
            free: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
            tolerance: float = 0.005) -> list[BodyObstacle]:
-    """The obstacle pieces the arm has not passed through.
+    """The obstacle balls the arm has not passed through.
 
     ``free``: capsules the arm is known to have occupied without a touch (ends, radii, and a
     share ``core`` of each: ``CorrectionPlanner.free_sweep``). A piece of radius rho is the
@@ -410,13 +478,12 @@ def refute(obstacles: list[BodyObstacle],
     if not obstacles:
         return []
     fa, fb, fr, fcore = free
-    oa = np.array([o.a for o in obstacles])
-    ob = np.array([o.b for o in obstacles])
+    centres = np.array([o.center for o in obstacles])
     orad = np.array([o.radius for o in obstacles])
     keep = np.ones(len(obstacles), bool)
     for start in range(0, len(fa), 4096):            # bounded memory on long histories
         sl = slice(start, start + 4096)
-        d = segment_distance(oa[:, None], ob[:, None], fa[None, sl], fb[None, sl])
+        d = point_segment_distance(centres, fa[sl], fb[sl]).T        # (O, F)
         reach = np.where(fcore[None, sl] < 0, orad[:, None] - tolerance,
                          fcore[None, sl] * orad[:, None])
         keep &= ~np.any(d < fr[None, sl] + reach, axis=1)
@@ -465,13 +532,11 @@ def grow_repeats(per_contact: list[list[BodyObstacle]], gain: float = 1.0
         for earlier in per_contact[:j]:
             if not group or not earlier:
                 continue
-            a1 = np.array([o.a for o in group])[:, None]
-            b1 = np.array([o.b for o in group])[:, None]
-            a2 = np.array([o.a for o in earlier])[None]
-            b2 = np.array([o.b for o in earlier])[None]
+            c1 = np.array([o.center for o in group])[:, None]
+            c2 = np.array([o.center for o in earlier])[None]
             reach = np.array([o.radius for o in group])[:, None] \
                 + np.array([o.radius for o in earlier])[None]
-            if np.any(segment_distance(a1, b1, a2, b2) < reach):
+            if np.any(np.linalg.norm(c1 - c2, axis=-1) < reach):
                 repeats += 1
         scale = 1.0 + gain * repeats
         out.append([replace(o, scale=o.scale * scale) for o in group] if repeats else group)

@@ -29,7 +29,7 @@ __all__ = ['CostContact', 'CostParams', 'METHODS', 'PathObjective', 'g1_window',
            'make_cost_contact', 'repeat_weights']
 
 METHODS = ('joint', 'hand')
-BOOL_FIELDS = ('free_space',)   # 'joint': with g1^theta; 'hand': the paper's "without"
+BOOL_FIELDS = ('free_space', 'push_direction')   # 'joint': with g1^theta; 'hand': the paper's "without"
 
 
 @dataclass
@@ -46,6 +46,9 @@ class CostParams:
     a_m: float = 100.0
     n_q: int = 101
     max_corrections: int = 10
+    # Extension: an optimum out of the workspace or the joint limits is solved again with G5
+    # and G6 weighted 10x, then 100x (CorrectionPlanner.add_contact); 0 = no second solve
+    feasibility_retries: int = 2
     # Extension, not in the paper: G6 keeps the IK of the path inside the joint limits, inside
     # the tool-down workspace and away from the base axis (the paper's G5 bounds only the
     # hand's distance from the shoulder); alpha_limits = 0 gives the paper's objective.
@@ -62,6 +65,12 @@ class CostParams:
     a_body: float = 100.0           # steepness of G7 in the clearance [1/m]
     body_radius: float = 0.03       # radius of the obstacle capsule a contact puts ahead [m]
     body_lookahead: float = 0.03    # the touching part's motion over this much hand path [m]
+    # share of an arm contact's obstacle put on the next link class out (a forearm touch at
+    # the elbow reads as an upper arm one: 17 of 48 upper arm decisions on seeds 1 and 2)
+    body_neighbour: float = 0.35
+    # the side of the touching part G7 puts the obstacle on: the force estimated from the
+    # joint torques (true), or the way the part was moving (false)
+    push_direction: bool = True
     # Extension (issue 14): the arm's sweep on every executed pass (and its start and goal
     # poses) is known free: G7's obstacle pieces inside it are dropped (core/body.py refute)
     free_space: bool = True
@@ -108,15 +117,19 @@ class CostParams:
                     raise ScenarioError(f'{source}: {name} must be true or false, '
                                         f'got {value!r}')
                 kwargs[name] = value
-            elif name in ('n_q', 'max_corrections'):
-                if isinstance(value, bool) or not isinstance(value, int) or value < \
-                        (2 if name == 'n_q' else 0):
-                    raise ScenarioError(f'{source}: {name} must be an integer '
-                                        f'>= {2 if name == "n_q" else 0}, got {value!r}')
+            elif name in ('n_q', 'max_corrections', 'feasibility_retries'):
+                low = 2 if name == 'n_q' else 0
+                high = 2 if name == 'feasibility_retries' else None
+                if isinstance(value, bool) or not isinstance(value, int) or value < low \
+                        or (high is not None and value > high):
+                    raise ScenarioError(f'{source}: {name} must be an integer >= {low}'
+                                        + (f' and <= {high}' if high is not None else '')
+                                        + f', got {value!r}')
                 kwargs[name] = value
             else:
                 may_be_zero = name in ('alpha_limits', 'limit_margin', 'inner_radius',
                                        'repeat_gain', 'alpha_body', 'plane_radius',
+                                       'body_neighbour',
                                        'below_weight', 'below_margin', 'alpha_tabu')
                 low_ok = (lambda x: x >= 0) if may_be_zero else (lambda x: x > 0)
                 if isinstance(value, bool) or not isinstance(value, (int, float)) or \
@@ -255,8 +268,7 @@ class PathObjective:
             self._srf_r = np.array([x.radius for x in self.surfaces])
             self._srf_w = np.array([x.weight for x in self.surfaces])
         if self.obstacles:
-            self._obs_a = np.array([o.a for o in self.obstacles])
-            self._obs_b = np.array([o.b for o in self.obstacles])
+            self._obs_c = np.array([o.center for o in self.obstacles])
             self._obs_r = np.array([o.radius for o in self.obstacles])
             # each contact's pieces share its weight in proportion to their own
             share: dict[int, float] = {}
@@ -341,20 +353,19 @@ class PathObjective:
         contacts say is there, (B,).
 
         A contact says an obstacle is somewhere along the touching part's capsule (core/body.py
-        contact_obstacles): each piece of it holds the obstacle with probability p_i (its
-        weight over its contact's, times the contact's weight), and the path meets piece i
+        contact_obstacles): each ball of it holds the obstacle with probability p_i (its
+        weight over its contact's, times the contact's weight), and the path meets ball i
         with h_i = max over samples and arm capsules of s(-a_body * clearance), clearance the
         distance between the surfaces [m] (0.5 touching, as g1 at a contact point).
         G7 = sum_i p_i h_i + sum_j w_j h_j over the surface patches j: partly crossing a long
-        contact capsule costs part of it, and pieces every path passes (next to the start or
+        row of balls costs part of it, and balls every path passes (next to the start or
         goal) cost the same for every path.
         """
-        from contact_path_teach.core.body import segment_distance
+        from contact_path_teach.core.body import point_segment_distance
         a, b = self.body.segments(theta_q)                          # (B, K, C, 3)
         total = np.zeros(theta_q.shape[0])
         if self.obstacles:
-            d = segment_distance(a[..., :, None, :], b[..., :, None, :],
-                                 self._obs_a, self._obs_b)         # (B, K, C, O)
+            d = point_segment_distance(self._obs_c, a, b)           # (B, K, C, O)
             clear = np.min(d - self.body.radii[:, None], axis=(1, 2)) - self._obs_r
             total = total + expit(-self.params.a_body * clear) @ self._obs_p
         if self.surfaces:

@@ -73,7 +73,7 @@ class CorrectionPlanner:
         self.contacts: list[Contact] = []
         self.corrections: list[Correction] = []
         self._body: ArmBody | None = None
-        self._obstacles: dict[tuple, list[BodyObstacle]] = {}
+        self._obstacles: dict[Any, Any] = {}    # caches of the G7 model, by contact and pass
 
     @property
     def cap_reached(self) -> bool:
@@ -110,16 +110,21 @@ class CorrectionPlanner:
                 continue
             key = ('obstacle', i, c.theta.tobytes(), c.part, c.link_index,
                    np.asarray(passes[i]).tobytes(), np.asarray(c.force).tobytes())
+            # (the parameters are fixed for a planner's life: they need not be in the key)
             if key not in self._obstacles:
                 self._obstacles[key] = contact_obstacles(
                     self.body, c.theta, c.part, c.link_index, passes[i], self.q_start,
-                    p.body_radius, p.body_lookahead, i, c.force)
+                    p.body_radius, p.body_lookahead, i,
+                    c.force if p.push_direction else None, neighbour=p.body_neighbour)
             per_contact.append(self._obstacles[key])
             if p.plane_radius > 0:
-                patch = contact_surface(self.body, c.theta, c.part, c.link_index, c.force,
-                                        down, p.plane_angle, p.plane_radius, i)
-                if patch is not None:
-                    surfaces.append(patch)
+                skey = ('surface',) + key[1:]
+                if skey not in self._obstacles:
+                    self._obstacles[skey] = contact_surface(
+                        self.body, c.theta, c.part, c.link_index, c.force, down,
+                        p.plane_angle, p.plane_radius, i)
+                if self._obstacles[skey] is not None:
+                    surfaces.append(self._obstacles[skey])
         if p.repeat_gain > 0:
             per_contact = grow_repeats(per_contact, p.repeat_gain)
         obstacles = [o for group in per_contact for o in group]
@@ -163,13 +168,16 @@ class CorrectionPlanner:
             if key not in self._obstacles:
                 q_path, _ = followed_joint_path(self.arm, passes[i], self.q_start, 0.01)
                 stop = int(np.argmin(np.linalg.norm(q_path - c.theta, axis=1)))
-                self._obstacles[key] = q_path[:stop]
+                self._obstacles[key] = swept_capsules(self.body, q_path[:stop])
             parts.append(self._obstacles[key])
-        goal = followed_joint_path(self.arm, self.initial_points, self.q_start, 0.01)[0][-1]
-        ends = np.vstack([self.q_start[None], goal[None]])
-        passed = np.vstack(parts) if parts else np.zeros((0, len(self.q_start)))
-        a1, b1, r1 = swept_capsules(self.body, ends)
-        a2, b2, r2 = swept_capsules(self.body, passed)
+        if 'ends' not in self._obstacles:
+            goal = followed_joint_path(self.arm, self.initial_points, self.q_start, 0.01)[0][-1]
+            self._obstacles['ends'] = swept_capsules(
+                self.body, np.vstack([self.q_start[None], goal[None]]))
+        a1, b1, r1 = self._obstacles['ends']
+        a2, b2, r2 = (np.vstack([x[0] for x in parts]), np.vstack([x[1] for x in parts]),
+                      np.concatenate([x[2] for x in parts])) if parts else \
+            (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
         # every path holds the start and goal poses: a piece they would touch at all is
         # gone; on the passes, only pieces passed through (refute)
         core = np.concatenate([np.full(len(r1), -1.0), np.full(len(r2), REFUTE_CORE)])
@@ -188,12 +196,15 @@ class CorrectionPlanner:
 
         Extension: G5 and G6 are soft; if the optimum leaves the workspace or the joint limits
         anyway (seen on a generated scenario: 62 mm out of reach), it is solved again from
-        there with G5 and G6 weighted 10x, then 100x.
+        there with G5 and G6 weighted 10x, then 100x (``feasibility_retries``; 0 = off).
+        ``Correction.wall_ms`` is the whole step: building L (the contact obstacles of G7)
+        and the search.
         """
+        t0 = time.perf_counter()
         self.contacts.append(contact)
         obj = self.objective()
         res = optimize(obj, pack_via(self.points), self.optimizer)
-        for scale in (10.0, 100.0):
+        for scale in (10.0, 100.0)[:self.params.feasibility_retries]:
             if self.feasible(obj.points(res.v)):
                 break
             a = list(self.params.alpha)
@@ -208,7 +219,8 @@ class CorrectionPlanner:
                           evaluations=res.evaluations + again.evaluations,
                           fun_init=res.fun_init, fun=obj(again.v))
         self.points = obj.points(res.v)
-        corr = Correction(self.points.copy(), res.wall_ms, res.evaluations, res.fun_init,
+        wall_ms = (time.perf_counter() - t0) * 1e3
+        corr = Correction(self.points.copy(), wall_ms, res.evaluations, res.fun_init,
                           res.fun, obj.terms(res.v))
         self.corrections.append(corr)
         return corr
