@@ -159,20 +159,44 @@ HEADER = ('| set | solved | corrections | per obstacle median / max | sim time [
           'ms/correction median |\n|---|---|---|---|---|---|')
 
 
-def run_one(path: Path, args: argparse.Namespace, cost: Any, sim: Any) -> dict[str, Any]:
+def run_one(path: Path, method: str, optimizer: str, cost: Any, sim: Any) -> dict[str, Any]:
+    """One in-process session; its compact record."""
     from contact_path_teach.runner import run_session
     from contact_path_teach.scenarios import load_scenario
     scenario = load_scenario(path)
     t0 = time.perf_counter()
-    report, _ = run_session(scenario, args.method, args.optimizer, cost, sim)
+    report, _ = run_session(scenario, method, optimizer, cost, sim)
     return compact(report, time.perf_counter() - t0)
+
+
+def run_set(files: list[Path], runs: Path, method: str, optimizer: str, cost: Any, sim: Any,
+            progress: Any = None) -> dict[str, dict[str, Any]]:
+    """Sessions of ``files``, each written to ``runs/<scenario>.json`` at once and read from
+    there when it exists (a run interrupted continues where it stopped)."""
+    runs.mkdir(parents=True, exist_ok=True)
+    out = {}
+    for path in files:
+        run_file = runs / f'{path.stem}.json'
+        if run_file.exists():
+            rec = json.loads(run_file.read_text())
+        else:
+            rec = run_one(path, method, optimizer, cost, sim)
+            tmp = run_file.with_suffix('.tmp')
+            tmp.write_text(json.dumps(rec))
+            tmp.replace(run_file)
+        out[path.stem] = rec
+        if progress:
+            progress(path.stem, rec)
+    return out
 
 
 def load_settings(args: argparse.Namespace) -> tuple[Any, Any]:
     from contact_path_teach.runner import load_params
     if args.profile:
-        from contact_path_teach.profiles import profile_params   # new code only
-        return profile_params(args.profile, args.params)
+        from contact_path_teach.profiles import profile  # not in older code
+        chosen = profile(args.profile, args.params)
+        args.optimizer = args.optimizer or chosen.optimizer
+        return chosen.cost, chosen.sim
     return load_params(args.params)
 
 
@@ -210,33 +234,28 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--quiet', action='store_true')
     args = ap.parse_args(argv)
     from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER
-    args.optimizer = args.optimizer or DEFAULT_OPTIMIZER
     out = Path(args.out)
     (out / 'runs').mkdir(parents=True, exist_ok=True)
     cost, sim = load_settings(args)
+    args.optimizer = args.optimizer or DEFAULT_OPTIMIZER
     sets = {spec: scenario_files(spec, Path(args.gen_root)) for spec in args.sets}
     total = sum(len(v) for v in sets.values())
     done = 0
     t0 = time.perf_counter()
     records: dict[str, dict[str, dict[str, Any]]] = {}
+
+    def progress(name: str, rec: dict[str, Any]) -> None:
+        nonlocal done
+        done += 1
+        if not args.quiet:
+            sys.stderr.write(f'\r{done}/{total} {time.perf_counter() - t0:6.0f} s '
+                             f'{name:<32} {rec["corrections"]:2d} '
+                             f'{"ok" if rec["success"] else "FAILED"}   ')
+            sys.stderr.flush()
+
     for spec, files in sets.items():
-        records[spec] = {}
-        for path in files:
-            run_file = out / 'runs' / f'{path.stem}.json'
-            if run_file.exists():
-                rec = json.loads(run_file.read_text())
-            else:
-                rec = run_one(path, args, cost, sim)
-                tmp = run_file.with_suffix('.tmp')
-                tmp.write_text(json.dumps(rec))
-                tmp.replace(run_file)
-            records[spec][path.stem] = rec
-            done += 1
-            if not args.quiet:
-                sys.stderr.write(f'\r{done}/{total} {time.perf_counter() - t0:6.0f} s '
-                                 f'{path.stem:<32} {rec["corrections"]:2d} '
-                                 f'{"ok" if rec["success"] else "FAILED"}   ')
-                sys.stderr.flush()
+        records[spec] = run_set(files, out / 'runs', args.method, args.optimizer, cost, sim,
+                                progress)
     if not args.quiet:
         sys.stderr.write('\n')
     summary = {'method': args.method, 'optimizer': args.optimizer, 'params': args.params,

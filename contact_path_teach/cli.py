@@ -24,6 +24,9 @@ from contact_path_teach.scenarios import builtin_scenarios, load_scenario
 
 __all__ = ['main']
 
+PROFILE_NAMES = ('default', 'paper')
+PROFILE_HELP = ("'paper': the paper's method, every extension off (profiles.py), with the "
+                "paper's optimiser unless --optimizer; 'default': ours")
 PAPER = {'success': {'joint': 0.8, 'hand': 0.5},
          'example': {'joint': {'corrections': 2, 'ms': 1448, 'total_s': 137.4},
                      'hand': {'corrections': 23, 'ms': 185, 'total_s': 367.5}}}
@@ -32,7 +35,8 @@ PAPER = {'success': {'joint': 0.8, 'hand': 0.5},
 def _print_event(kind: str, info: dict[str, Any]) -> None:
     if kind == 'contact':
         c = info['contact']
-        truth = f' (simulator: {c.true_part}/{c.true_link})' if c.true_link else ''
+        truth = f' (simulator: {c.true_part}/{c.true_link} on {c.true_obstacle})' \
+            if c.true_link else ''
         print(f'  t={c.sim_time_s:7.2f} s  contact #{len(info.get("history", [])) or ""}'
               f'on attempt {info["attempt"]}: {c.part} / {c.link_name}{truth}', flush=True)
     elif kind == 'correction':
@@ -48,18 +52,21 @@ def _summary(report: dict[str, Any]) -> str:
     ms = report['optimization_ms']
     med = f'{statistics.median(ms):.0f} ms/correction' if ms else 'no correction'
     agree = report['part_agreement']
+    per = (report.get('per_obstacle') or {}).get('obstacles', {})
+    per_obstacle = ', '.join(f'{k}: {v["corrections"]}' for k, v in per.items()) or 'none'
     return (f'{report["scenario"]} [{report["method"]}, {report["optimizer"]}]: '
             f'{"SUCCESS" if report["success"] else "FAILURE"} after {report["corrections"]} '
             f'correction(s), {med}; sim {report["total_sim_time_s"]:.1f} s, wall '
             f'{report["wall_time_s"]:.1f} s; parts agree with ground truth '
-            f'{agree["part_and_link_agree"]}/{agree["with_ground_truth"]}; {report["reason"]}')
+            f'{agree["part_and_link_agree"]}/{agree["with_ground_truth"]}; corrections per '
+            f'obstacle touched {per_obstacle}; {report["reason"]}')
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from contact_path_teach.runner import load_params, run_session
+    from contact_path_teach.runner import run_session
     from contact_path_teach.sim.scene import write_scene
     scenario = load_scenario(args.scenario)
-    cost, sim = load_params(args.params)
+    cost, sim, args.optimizer = _settings(args)
     if args.viewer:
         from contact_path_teach.render import viewer_available
         ok, why = viewer_available()
@@ -93,6 +100,19 @@ def cmd_run(args: argparse.Namespace) -> int:
             frames = render_final_run(report, scene_file, Path(args.report).parent)
             print(f'final run rendered (MuJoCo offscreen, EGL): {frames[-1]}')
     return 0 if report['success'] else 1
+
+
+def _settings(args: argparse.Namespace) -> tuple[Any, Any, str]:
+    """Cost and simulator parameters and the optimiser of --params / --profile / --optimizer:
+    a profile switches extensions off in the parameter file (profiles.py) and brings its
+    optimiser, which --optimizer overrides."""
+    from contact_path_teach.runner import load_params
+    if getattr(args, 'profile', None):
+        from contact_path_teach.profiles import profile
+        s = profile(args.profile, args.params)
+        return s.cost, s.sim, args.optimizer or s.optimizer
+    cost, sim = load_params(args.params)
+    return cost, sim, args.optimizer or DEFAULT_OPTIMIZER
 
 
 def _experiment_job(path: str, method: str, optimizer: str, params: str | None,
@@ -212,9 +232,15 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         raise ContactPathTeachError(f'no scenario files found in {args.scenarios or "built-ins"}')
     for s in scenarios:
         load_scenario(s)                      # fail early, naming the bad file
-    summary = run_experiment(scenarios, args.method or list(METHODS),
-                             args.optimizer or [DEFAULT_OPTIMIZER], Path(args.out),
-                             args.params, args.workers)
+    params, optimizers = args.params, args.optimizer or [DEFAULT_OPTIMIZER]
+    if args.profile:
+        from contact_path_teach.profiles import profile, write_params
+        chosen = profile(args.profile, args.params)
+        params = str(write_params(chosen, Path(args.out) / f'params_{args.profile}.yaml',
+                                  f'# profile {args.profile} (contact_path_teach/profiles.py)\n'))
+        optimizers = args.optimizer or [chosen.optimizer]
+    summary = run_experiment(scenarios, args.method or list(METHODS), optimizers,
+                             Path(args.out), params, args.workers)
     text = format_tables(summary)
     (Path(args.out) / 'tables.md').write_text(text + '\n')
     print(text)
@@ -276,8 +302,15 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
 def cmd_session(args: argparse.Namespace) -> int:
     from contact_path_teach.session import RESPAWN, run_ros_session
-    report = run_ros_session(args.scenario, method=args.method, optimizer=args.optimizer,
-                             out_dir=args.out, params_file=args.params,
+    params, optimizer = args.params, args.optimizer or DEFAULT_OPTIMIZER
+    if args.profile:
+        from contact_path_teach.profiles import profile, write_params
+        chosen = profile(args.profile, args.params)
+        params = str(write_params(chosen, Path(args.out) / 'params' / f'profile_{args.profile}'
+                                  '.yaml', f'# profile {args.profile}\n').resolve())
+        optimizer = args.optimizer or chosen.optimizer
+    report = run_ros_session(args.scenario, method=args.method, optimizer=optimizer,
+                             out_dir=args.out, params_file=params,
                              real_time_factor=args.real_time_factor, timeout_s=args.timeout,
                              lockstep=True if args.lockstep else None,
                              respawn=() if args.no_respawn else RESPAWN,
@@ -295,8 +328,10 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser('run', help='one teaching session in-process (MuJoCo)')
     run.add_argument('scenario')
     run.add_argument('--method', choices=METHODS, default='joint')
-    run.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=DEFAULT_OPTIMIZER)
+    run.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=None,
+                     help=f"default: the profile's, else {DEFAULT_OPTIMIZER}")
     run.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    run.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
     run.add_argument('--report', help='write the JSON report here')
     run.add_argument('--export-scene', help='write the compiled MuJoCo scene (MJCF) here')
     run.add_argument('--no-plots', action='store_true', help='no pictures beside the report')
@@ -308,8 +343,10 @@ def build_parser() -> argparse.ArgumentParser:
     ses = sub.add_parser('session', help='one session as separate ROS 2 node processes')
     ses.add_argument('scenario')
     ses.add_argument('--method', choices=METHODS, default='joint')
-    ses.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=DEFAULT_OPTIMIZER)
+    ses.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=None,
+                     help=f"default: the profile's, else {DEFAULT_OPTIMIZER}")
     ses.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    ses.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
     ses.add_argument('--out', default='out/session')
     ses.add_argument('--real-time-factor', type=float, default=0.0,
                      help='sim seconds per wall second; 0 = as fast as the detector keeps up')
@@ -351,6 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument('--method', action='append', choices=METHODS)
     exp.add_argument('--optimizer', action='append', choices=sorted(OPTIMIZERS))
     exp.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    exp.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
     exp.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))
     exp.add_argument('--no-plots', action='store_true')
     exp.set_defaults(func=cmd_experiment)

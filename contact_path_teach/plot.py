@@ -106,6 +106,19 @@ def plot_paths(report: dict[str, Any], out: Path) -> list[Path]:
     if truth:
         ax.scatter(*np.array(truth).T, color='k', marker='x', s=40,
                    label='contact (simulator)')
+    # which obstacle each contact is on (ground truth, for the picture only)
+    for i, c in enumerate(report['contacts'], 1):
+        if c.get('true_position'):
+            ax.text(*c['true_position'], f' {i}', fontsize=7)
+    per = (report.get('per_obstacle') or {}).get('obstacles', {})
+    for obs in report.get('obstacles', []):
+        n = per.get(obs['name'], {}).get('corrections')
+        if n is not None:
+            ax.text(*obs['position'], f'{obs["name"]}: {n} corr.', fontsize=7,
+                    color='slategray')
+    if 'floor' in per:
+        ax.text2D(0.02, 0.02, f'floor: {per["floor"]["corrections"]} corr.',
+                  transform=ax.transAxes, fontsize=7, color='slategray')
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')
     ax.set_zlabel('z [m]')

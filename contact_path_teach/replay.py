@@ -120,4 +120,5 @@ def _truth_fields(truth: list[dict[str, Any]], i: int) -> dict[str, Any]:
     main = max(touches, key=lambda c: c['normal_force_n'])   # as ArmSimulator decides it
     return {'true_part': main['part'], 'true_link': main['link'],
             'true_link_index': main['link_index'], 'true_position': main['position'],
-            'true_force_n': sum(c['normal_force_n'] for c in touches)}
+            'true_force_n': sum(c['normal_force_n'] for c in touches),
+            'true_obstacle': main.get('obstacle')}

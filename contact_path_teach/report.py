@@ -14,7 +14,8 @@ from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.scenarios import Scenario
 
-__all__ = ['build_report', 'contact_agreement', 'load_report', 'write_report']
+__all__ = ['build_report', 'contact_agreement', 'load_report', 'obstacle_accounting',
+           'write_report']
 
 
 def _plain(value: Any) -> Any:
@@ -75,6 +76,7 @@ def build_report(*, scenario: Scenario, method: str, optimizer: str, success: bo
         'sim_parameters': asdict(sim_params) if sim_params is not None else None,
         'scene_file': scene_file,
         'part_agreement': contact_agreement(contacts),
+        'per_obstacle': obstacle_accounting(contacts, len(optimization_ms)),
     }
     if extra:
         report.update(extra)
@@ -90,6 +92,26 @@ def contact_agreement(contacts: Sequence[Contact]) -> dict[str, int]:
                for c in checked)
     return {'contacts': len(contacts), 'with_ground_truth': len(checked),
             'part_agrees': int(part), 'part_and_link_agree': int(link)}
+
+
+NO_TRUTH = '(no touch in the simulator)'
+
+
+def obstacle_accounting(contacts: Sequence[Contact], corrections: int) -> dict[str, Any]:
+    """Which obstacle each contact is on (the simulator's ground truth, reports only) and the
+    corrections per distinct obstacle touched: contact i caused correction i while
+    i < ``corrections`` (a contact after the cap caused none)."""
+    obstacles: dict[str, dict[str, Any]] = {}
+    for i, c in enumerate(contacts):
+        name = c.true_obstacle or NO_TRUTH
+        entry = obstacles.setdefault(name, {'contacts': 0, 'corrections': 0, 'parts': []})
+        entry['contacts'] += 1
+        entry['corrections'] += int(i < corrections)
+        entry['parts'].append(c.true_link or c.part)
+    counts = [e['corrections'] for name, e in obstacles.items() if name != NO_TRUTH]
+    return {'obstacles': obstacles, 'distinct_obstacles_touched': len(counts),
+            'max_corrections_per_obstacle': max(counts, default=0),
+            'contact_obstacles': [c.true_obstacle for c in contacts]}
 
 
 def _link_class(k: int | None) -> int | None:

@@ -449,6 +449,7 @@ def _session_report(scenario: Scenario, method: str, optimizer: str, params_file
                 contact.true_link_index = main['link_index']
                 contact.true_position = main['position']
                 contact.true_force_n = float(sum(c['normal_force_n'] for c in truth))
+                contact.true_obstacle = main.get('obstacle')
             if rec.get('first_touch_s') is not None:
                 delays.append((contact.sim_time_s - rec['first_touch_s']) * 1e3)
         contacts.append(contact)

@@ -86,7 +86,7 @@ class ArmBody:
             geometry = _collision_geometry(model, arm.path)
         self.capsules = [_capsule(o) for o in geometry.geometryObjects if o.parentJoint > 0]
         if not self.capsules:
-            raise ModelError(f'{arm.path}: no collision geometry on the arm\'s joints')
+            raise ModelError(f"{arm.path}: no collision geometry on the arm's joints")
         self.n_joints = model.njoints - 1
         self._parents = [int(model.parents[i]) for i in range(1, model.njoints)]
         self._placement_r = np.array([model.jointPlacements[i].rotation
@@ -95,6 +95,12 @@ class ArmBody:
                                       for i in range(1, model.njoints)])
         self._axes = np.array([_joint_axis(model, i) for i in range(1, model.njoints)])
         self._q_index = [int(model.joints[i].idx_q) for i in range(1, model.njoints)]
+        self._identity = [bool(np.array_equal(r, np.eye(3))) for r in self._placement_r]
+        self._principal = []
+        for axis in self._axes:
+            k = np.flatnonzero(np.abs(axis) > 1 - 1e-12)
+            self._principal.append((int(k[0]), float(np.sign(axis[k[0]]))) if k.size == 1
+                                   else (-1, 0.0))
         self.joint_of = np.array([c.joint for c in self.capsules])
         self.radii = np.array([c.radius for c in self.capsules])
         self._a = np.array([c.a for c in self.capsules])
@@ -116,9 +122,19 @@ class ArmBody:
                 p0 = np.broadcast_to(self._placement_p[i], (n, 3))
             else:
                 rp = rot[:, parent]
-                r0 = _matmul(rp, self._placement_r[i])
+                r0 = rp if self._identity[i] else _matmul(rp, self._placement_r[i])
                 p0 = pos[:, parent] + (rp.reshape(-1, 3) @ self._placement_p[i]).reshape(n, 3)
-            rot[:, i] = _rotate_columns(r0, self._axes[i], flat[:, self._q_index[i]])
+            angle = flat[:, self._q_index[i]]
+            k, sign = self._principal[i]
+            if k >= 0:                  # about a principal axis: two columns mix
+                u, w = (k + 1) % 3, (k + 2) % 3
+                c, s = np.cos(angle)[:, None], sign * np.sin(angle)[:, None]
+                out = rot[:, i]
+                out[:, :, k] = r0[:, :, k]
+                out[:, :, u] = c * r0[:, :, u] + s * r0[:, :, w]
+                out[:, :, w] = c * r0[:, :, w] - s * r0[:, :, u]
+            else:
+                rot[:, i] = _rotate_columns(r0, self._axes[i], angle)
             pos[:, i] = p0
         return (rot.reshape(shape + (self.n_joints, 3, 3)),
                 pos.reshape(shape + (self.n_joints, 3)))

@@ -28,8 +28,8 @@ if TYPE_CHECKING:
 __all__ = ['CostContact', 'CostParams', 'METHODS', 'PathObjective', 'g1_window',
            'make_cost_contact', 'repeat_weights']
 
-METHODS = ('joint', 'hand')
-BOOL_FIELDS = ('free_space', 'push_direction')   # 'joint': with g1^theta; 'hand': the paper's "without"
+METHODS = ('joint', 'hand')   # 'joint': with g1^theta; 'hand': the paper's "without"
+BOOL_FIELDS = ('free_space', 'push_direction')
 
 
 @dataclass

@@ -21,8 +21,8 @@ from contact_path_teach.core.body import (
     contact_surface,
     followed_joint_path,
     grow_repeats,
-    refute,
     lowest_known,
+    refute,
     shrink_surface,
     swept_capsules,
 )

@@ -1,0 +1,120 @@
+"""What each extension buys: the default without it, and the paper's method with it.
+
+    python bench/ablation.py [--out out/ablation] [--set patterns --set gen:1:60 ...]
+                             [--method joint --method hand] [--config NAME ...]
+    python bench/ablation.py --table out/ablation     # the table again from the records
+
+Configurations (contact_path_teach/profiles.py, one list of extensions): ``default`` (every
+extension on), ``default - X`` for each extension X (X off, and so are those that work
+through it), ``paper`` (every extension off: the paper's method and optimiser) and
+``paper + X`` (X on, with the extensions it needs). Each runs every scenario of the sets
+(default: the 10 patterns and the generated seeds 1 and 2, ``bench/sessions.py`` set syntax)
+with each method, one session at a time, every session written to
+``OUT/<config>/<method>/runs/<scenario>.json`` as it ends: an interrupted run continues.
+Prints a markdown table: solved, corrections in all, corrections per distinct obstacle
+touched (median / max, MuJoCo's ground truth), total sim time, median ms per correction;
+writes ``OUT/ablation.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import sys
+import time
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import sessions  # noqa: E402
+
+from contact_path_teach.profiles import EXTENSIONS, settings, write_params  # noqa: E402
+
+DEFAULT_SETS = ('patterns', 'gen:1:60', 'gen:2:60')
+
+
+def configurations() -> list[tuple[str, list[str]]]:
+    """(label, extensions on) in table order."""
+    every = [e.name for e in EXTENSIONS]
+    out = [('default', every)]
+    out += [(f'default - {e.name}', [n for n in every if n != e.name]) for e in EXTENSIONS]
+    out.append(('paper', []))
+    out += [(f'paper + {e.name}', [e.name]) for e in EXTENSIONS]
+    return out
+
+
+def folder(label: str) -> str:
+    return label.replace(' - ', '_minus_').replace(' + ', '_plus_')
+
+
+def table(rows: list[dict[str, Any]]) -> str:
+    lines = ['| configuration | extensions on | method | solved | corrections | '
+             'per obstacle median / max | sim time [s] | ms/correction median |',
+             '|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        s = r['stats']
+        med, ms = s['per_obstacle_median'], s['ms_per_correction_median']
+        lines.append(f'| {r["label"]} | {r["on"]} | {r["method"]} | {s["solved"]}/'
+                     f'{s["sessions"]} | {s["corrections"]} | '
+                     f'{"-" if med is None else f"{med:g}"} / {s["per_obstacle_max"]} | '
+                     f'{s["sim_time_s"]:.0f} | {"-" if ms is None else f"{ms:.0f}"} |')
+    return '\n'.join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--out', default='out/ablation')
+    ap.add_argument('--set', action='append', dest='sets')
+    ap.add_argument('--method', action='append', dest='methods')
+    ap.add_argument('--config', action='append', dest='configs',
+                    help='only these configuration labels (default: all)')
+    ap.add_argument('--gen-root', default=str(sessions.REPO / 'out' / 'gen'))
+    ap.add_argument('--table', metavar='DIR', help='no runs: the table from DIR/ablation.json')
+    args = ap.parse_args(argv)
+    if args.table:
+        data = json.loads((Path(args.table) / 'ablation.json').read_text())
+        print(table(data['rows']))
+        return 0
+    out = Path(args.out)
+    specs = args.sets or list(DEFAULT_SETS)
+    methods = args.methods or ['joint', 'hand']
+    files = [f for spec in specs for f in sessions.scenario_files(spec, Path(args.gen_root))]
+    configs = [c for c in configurations() if not args.configs or c[0] in args.configs]
+    every = {e.name for e in EXTENSIONS}
+    rows = []
+    t0 = time.perf_counter()
+    total, done = len(configs) * len(methods) * len(files), 0
+    for label, on in configs:
+        chosen = settings(on)
+        write_params(chosen, out / folder(label) / 'teaching.yaml',
+                     f'# {label}: extensions on {list(chosen.extensions_on)}, optimizer '
+                     f'{chosen.optimizer}\n')
+        for method in methods:
+            def progress(name: str, rec: dict[str, Any]) -> None:
+                nonlocal done
+                done += 1
+                sys.stderr.write(f'\r{done}/{total} {time.perf_counter() - t0:6.0f} s '
+                                 f'{label:<28} {method:<5} {name:<28}')
+                sys.stderr.flush()
+            recs = sessions.run_set(files, out / folder(label) / method / 'runs', method,
+                                    chosen.optimizer, chosen.cost, chosen.sim, progress)
+            on_set = set(chosen.extensions_on)
+            shown = 'all' if on_set == every else ('none' if not on_set else
+                                                   ('all but ' + ', '.join(sorted(every - on_set))
+                                                    if len(on_set) > len(every) / 2
+                                                    else ', '.join(sorted(on_set))))
+            rows.append({'label': label, 'on': shown, 'extensions_on': sorted(on_set),
+                         'method': method, 'optimizer': chosen.optimizer,
+                         'stats': sessions.stats(list(recs.values()))})
+            (out / 'ablation.json').write_text(json.dumps(
+                {'sets': specs, 'methods': methods, 'rows': rows}, indent=1))
+    sys.stderr.write('\n')
+    print(table(rows))
+    print(f'\n{len(files)} scenarios ({", ".join(specs)}) x {len(methods)} methods x '
+          f'{len(configs)} configurations, one session at a time: '
+          f'{time.perf_counter() - t0:.0f} s')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,17 @@
+# generated (seed 1, #16): the hand meets an obstacle on the taught path
+name: gen_s1_016_hand
+description: 'generated (seed 1, #16): the hand meets an obstacle on the taught path'
+holds_object: false
+waypoints:
+- [0.37171624012543525, -0.11847484069717976, 0.3297370474320484]
+- [0.38438772106480096, 0.004787581261076222, 0.37058745902550483]
+- [0.39073490357070045, 0.1104146580029968, 0.381068177362609]
+obstacles:
+- name: obstacle
+  type: cylinder
+  position: [0.38437027089802345, 0.004566137387774629, 0.3955429612354735]
+  size: [0.02319393003950001, 0.042814989961622106]
+  quaternion: [1.0, 0.0, 0.0, 0.0]
+expect: {part: hand}
+witness:
+- [0.1945870883160537, 0.002423598483033414, 0.37058745902550483]
