@@ -61,8 +61,10 @@ def main(argv: list[str] | None = None) -> int:
         for k in range(1, run['corrections'] + 1):
             planner = CorrectionPlanner(sim.arm, scenario.waypoints, cost, args.method)
             planner.contacts = [Contact.from_dict(c) for c in run['contacts'][:k]]
-            obj = planner.objective()
-            v0 = pack_via(np.array(run['control_points_per_attempt'][k - 1]))
+            # the path each contact was met on (G7 needs it): the recorded attempts
+            followed = [np.array(p) for p in run['control_points_per_attempt'][:k]]
+            obj = planner.objective(followed=followed)
+            v0 = pack_via(followed[-1])
             for name in opts:
                 res = optimize(obj, v0, name)
                 rows.append({'scenario': scenario.name, 'correction': k, 'optimizer': name,

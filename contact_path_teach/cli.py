@@ -160,6 +160,9 @@ def run_experiment(scenarios: list[Path], methods: list[str], optimizers: list[s
                      'total_sim_time_s': r['total_sim_time_s'], 'wall_time_s': r['wall_time_s'],
                      'contacts': len(r['contacts']),
                      'part_agree': r['part_agreement']['part_and_link_agree'],
+                     'obstacles_touched': r['per_obstacle']['distinct_obstacles_touched'],
+                     'max_corrections_per_obstacle':
+                         r['per_obstacle']['max_corrections_per_obstacle'],
                      'peak_contact_force_n': r['peak_contact_force_n'], 'reason': r['reason']})
     with open(out / 'runs.csv', 'w', newline='') as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))

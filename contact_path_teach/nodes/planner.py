@@ -86,6 +86,25 @@ COST_DESCRIPTIONS = {
     'a_limits': 'steepness of G6 [1/rad]',
     'limit_margin': 'G6 is 0.5 this far inside a joint limit [rad]',
     'inner_radius': 'G6 is 0.5 this close to the base axis [m]',
+    'feasibility_retries': 'an optimum out of reach is solved again with G5, G6 x10, x100 '
+                           '(extension; 0 = paper) [solves]',
+    'repeat_gain': 'a repeated contact counts 1 + repeat_gain x repeats in G1, G7 '
+                   '(extension; 0 = paper) [1]',
+    'alpha_body': 'weight of G7, the chance of meeting an obstacle a contact showed, with '
+                  'any part of the arm (extension; 0 = paper) [1]',
+    'a_body': 'steepness of G7 in the clearance [1/m]',
+    'body_radius': 'radius of the obstacle balls a contact puts against the part [m]',
+    'body_lookahead': 'the part moving over this much hand path gives its leading side [m]',
+    'body_neighbour': "share of an arm contact's G7 obstacle on the next link class [1]",
+    'push_direction': 'G7 obstacle on the side of the torque-estimated force (false: the '
+                      'way the part moved) [bool]',
+    'free_space': 'executed passes, start and goal are free: G7 obstacles there go [bool]',
+    'plane_radius': 'a downward push puts a horizontal surface this wide into G7; 0 = off [m]',
+    'plane_angle': 'a push within this of gravity is downward [rad]',
+    'below_weight': 'weight of the soft surface under the lowest known free point; 0 = off [1]',
+    'below_margin': 'that surface is this far under the point [m]',
+    'alpha_tabu': 'weight of G8, keeping off paths that touched (extension; 0 = paper) [1]',
+    'tabu_width': 'G8 falls off over this RMS via point distance [m]',
 }
 PART_COLOURS = {PART_HAND: (0.2, 0.4, 1.0), PART_OBJECT: (1.0, 0.6, 0.1),
                 PART_ARM: (0.9, 0.15, 0.15)}

@@ -137,10 +137,11 @@ def test_a_surface_counts_below_it_not_above(arm, body):
 def test_forearm_contact_puts_balls_along_the_forearm_next_to_the_touch(tmp_path):
     """The forearm meets a post (recorded in MuJoCo here): the balls lie against the forearm
     on the side it pushed, one of them within 5 cm of the simulator's contact point."""
+    from pathlib import Path
+
     from contact_path_teach.core.teaching import CorrectionPlanner
     from contact_path_teach.scenarios import load_scenario
     from contact_path_teach.sim.arm_sim import ArmSimulator
-    from pathlib import Path
     scenario = load_scenario(Path(__file__).resolve().parents[1] / 'data' /
                              'gen_s1_043_forearm.yaml')
     sim = ArmSimulator(scenario)

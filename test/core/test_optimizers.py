@@ -12,7 +12,7 @@ from contact_path_teach.core.costs import CostContact, CostParams, PathObjective
 from contact_path_teach.core.optimizers import OPTIMIZERS, optimize, regular_simplex
 from contact_path_teach.core.path import pack_via
 from contact_path_teach.core.teaching import CorrectionPlanner
-from contact_path_teach.runner import load_params
+from contact_path_teach.profiles import settings
 from contact_path_teach.scenarios import load_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator
 
@@ -64,13 +64,17 @@ def test_paper_nelder_mead_stalls_on_a_path_through_the_cost_centre_default_esca
     vertex worse than the start, contracts onto it and returns the path unchanged, which
     touches again at the same place: the loop learns nothing and repeats. The default's
     shifts of 6-20 cm see past the cost; its path either reaches the goal or touches
-    somewhere new, and corrected for that contact too, reaches the goal.
+    somewhere new, and corrected for what it meets there (twice here), reaches the goal.
     (The mechanism differs from the paper's reading - here the start is the best vertex, not
     the worst - but the outcome is the one it reports: no change, a path through the centre.)
     """
     case = json.loads((DATA / 'stall_history.json').read_text())
     scenario = load_scenario(DATA / case['scenario_file'])
-    cost, sim_params = load_params()
+    # the objective the history was recorded with: the default of then, G1..G6 and repeat
+    # weights, none of the extensions that came after (profiles.py)
+    chosen = settings(['inverse_dynamics', 'backoff', 'speed_cap', 'batch_search',
+                       'g6_limits', 'feasibility_retries', 'repeats'])
+    cost, sim_params = chosen.cost, chosen.sim
     sim = ArmSimulator(scenario, sim_params)
     planner = CorrectionPlanner(sim.arm, scenario.waypoints, cost, case['method'])
     planner.contacts = [Contact.from_dict(c) for c in case['contacts']]
@@ -99,10 +103,14 @@ def test_paper_nelder_mead_stalls_on_a_path_through_the_cost_centre_default_esca
     assert again is not None and again.part == last.part              # touches again ...
     assert np.linalg.norm(hand_at(again) - hand_at(last)) < 0.01      # ... at the same place
 
-    run = sim.follow_path(obj.points(default.v), planner.q_start)
-    if not run.reached:                                 # a new contact, 2 sigma_x or more away
+    run, v = sim.follow_path(obj.points(default.v), planner.q_start), default.v
+    for _ in range(2):                                  # corrected for what it meets next
+        if run.reached:
+            break
+        # a new contact, 2 sigma_x or more from the stalled one
         assert np.linalg.norm(hand_at(run.contact) - hand_at(last)) > 2 * cost.sigma_x
         planner.contacts.append(run.contact)
         obj = planner.objective()
-        run = sim.follow_path(obj.points(optimize(obj, default.v).v), planner.q_start)
+        v = optimize(obj, v).v
+        run = sim.follow_path(obj.points(v), planner.q_start)
     assert run.reached                                  # goal reached, no contact

@@ -1,0 +1,136 @@
+"""Why the hand-space cost clears arm contacts here: the paper's central comparison, measured.
+
+    contact-path-teach experiment --profile paper --method joint --method hand \
+        --scenarios DIR --out out/paper_DIR --workers 1 --no-plots     # for each set
+    python bench/paper_comparison.py out/paper_patterns out/paper_s1 ... [--json FILE]
+
+The paper reports 80 % success with the joint-space cost (g1^theta) against 50 % with the
+hand-space cost alone. This reads experiment folders run with the paper's profile (every
+extension off) and both methods, and prints:
+
+1. per method and scenario kind: solved, corrections, arm contacts, and how often an arm
+   contact is followed by another contact on the same obstacle (ground truth);
+2. the mechanism, on every arm contact (ground truth: an arm link touched) of the hand-space
+   runs: the paper's hand-space cost pushes the hand against the hand-equivalent force
+   f = lstsq(J_v^T, tau_c) (Eq. 9-10). With the hand's orientation held (tool down), moving
+   the hand by dx changes the joints by dtheta = IK(x + dx) - IK(x), and by virtual work the
+   touching point moves along the force on the obstacle by tau_c . dtheta / |F| (quasi-static
+   tau_c = J_p^T F). Negative: the hand-space correction takes the touching point off the
+   obstacle, wherever on the arm the touch is. The ratio of that clearance to the hand's own
+   move is the lever that decides how far a hand-space cost of width sigma_x pushes the arm.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import defaultdict
+import json
+from pathlib import Path
+import statistics
+import sys
+
+import numpy as np
+
+from contact_path_teach.core.contact import hand_force
+from contact_path_teach.core.robot import ArmModel
+from contact_path_teach.scenarios import load_scenario
+from contact_path_teach.sim.scene import write_scene
+
+
+def kind(name: str) -> str:
+    if name.startswith('gen_'):
+        return name.split('_', 3)[3]
+    return 'pattern'
+
+
+def clearance_per_hand_move(arm: ArmModel, contact: dict, step: float = 0.005
+                            ) -> float | None:
+    """How far the touching point moves off the obstacle (along -F) per metre the hand
+    moves against the hand-equivalent force, orientation held (tool down)."""
+    theta = np.asarray(contact['theta'], float)
+    tau = np.asarray(contact['tau'], float)
+    force = contact.get('true_force_n')
+    f = hand_force(arm, theta, tau)
+    if not force or np.linalg.norm(f) < 1e-9:
+        return None
+    x = arm.hand_position(theta)
+    d = f / np.linalg.norm(f)
+    q_plus = arm.ik_tool_down(x - step * d, theta)[0]
+    q_minus = arm.ik_tool_down(x + step * d, theta)[0]
+    dtheta = 0.5 * (q_plus - q_minus)            # central difference of a move of `step`
+    return float(-(tau @ dtheta) / force / step)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('experiments', nargs='+')
+    ap.add_argument('--json')
+    args = ap.parse_args(argv)
+    runs = []
+    for folder in args.experiments:
+        runs += [json.loads(p.read_text()) for p in sorted(Path(folder, 'runs').glob('*.json'))]
+    if not runs:
+        print('no runs found', file=sys.stderr)
+        return 2
+    table: dict[tuple[str, str], dict[str, float]] = defaultdict(lambda: defaultdict(float))
+    levers: dict[str, list[float]] = defaultdict(list)
+    arms: dict[str, ArmModel] = {}
+    for r in runs:
+        key = (r['method'], kind(r['scenario']))
+        row = table[key]
+        row['sessions'] += 1
+        row['solved'] += bool(r['success'])
+        row['corrections'] += r['corrections']
+        contacts = r['contacts']
+        for i, c in enumerate(contacts):
+            if c.get('true_part') != 'arm':
+                continue
+            row['arm contacts'] += 1
+            if i + 1 < len(contacts) and contacts[i + 1].get('true_obstacle') == \
+                    c.get('true_obstacle'):
+                row['arm contact, then the same obstacle again'] += 1
+            if r['method'] == 'hand':
+                if r['scenario_file'] not in arms:
+                    arms[r['scenario_file']] = ArmModel(write_scene(
+                        load_scenario(r['scenario_file'])))
+                lever = clearance_per_hand_move(arms[r['scenario_file']], c)
+                if lever is not None:
+                    levers[c.get('true_link') or '?'].append(lever)
+    kinds = sorted({k for _, k in table})
+    print('| method | scenarios | solved | corrections | arm contacts | followed by the same '
+          'obstacle |')
+    print('|---|---|---|---|---|---|')
+    out_rows = []
+    for method in ('joint', 'hand'):
+        for k in kinds + ['all']:
+            sel = [v for (m, kk), v in table.items() if m == method and (k == 'all' or kk == k)]
+            if not sel:
+                continue
+            tot = defaultdict(float)
+            for v in sel:
+                for name, x in v.items():
+                    tot[name] += x
+            again = tot['arm contact, then the same obstacle again']
+            print(f'| {method} | {k} ({int(tot["sessions"])}) | {int(tot["solved"])} | '
+                  f'{int(tot["corrections"])} | {int(tot["arm contacts"])} | {int(again)} |')
+            out_rows.append({'method': method, 'kind': k, **tot})
+    print()
+    print('| touching link (hand-space runs) | arm contacts | touching point moves off the '
+          'obstacle | clearance per metre of hand move, median (min) |')
+    print('|---|---|---|---|')
+    every = []
+    for link in sorted(levers):
+        v = levers[link]
+        every += v
+        print(f'| {link} | {len(v)} | {sum(x > 0 for x in v)}/{len(v)} | '
+              f'{statistics.median(v):.2f} ({min(v):.2f}) |')
+    if every:
+        print(f'| all | {len(every)} | {sum(x > 0 for x in every)}/{len(every)} | '
+              f'{statistics.median(every):.2f} ({min(every):.2f}) |')
+    if args.json:
+        Path(args.json).write_text(json.dumps({'rows': out_rows, 'levers': levers}, indent=1))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
