@@ -221,6 +221,49 @@ def compare(records: dict[str, dict[str, Any]], other_dir: Path) -> str:
     return '\n'.join(lines)
 
 
+def plot_against(records: dict[str, dict[str, Any]], other_dir: Path, path: Path,
+                 label: str = 'this run') -> list[Path]:
+    """Corrections per distinct obstacle touched and per scenario, this run against another
+    (bars side by side), PNG 800x600 and SVG."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    other = {}
+    for name in records:
+        f = other_dir / 'runs' / f'{name}.json'
+        if f.exists():
+            other[name] = json.loads(f.read_text())
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 6.0))
+    for ax, what in zip(axes, ('per obstacle', 'per scenario')):
+        def values(recs: dict[str, dict[str, Any]]) -> list[int]:
+            if what == 'per scenario':
+                return [r['corrections'] for r in recs.values()]
+            return [n for r in recs.values() for k, n in r['per_obstacle'].items()
+                    if k != 'None']
+        mine, theirs = values({k: records[k] for k in other}), values(other)
+        top = max(mine + theirs + [1])
+        bins = np.arange(0, top + 1)
+        width = 0.4
+        for shift, vals, label in ((-width / 2, theirs, f'{other_dir.name} ({sum(theirs)})'),
+                                   (width / 2, mine, f'{label} ({sum(mine)})')):
+            counts = [sum(v == b for v in vals) for b in bins]
+            ax.bar(bins + shift, counts, width, label=label)
+        ax.set_xticks(bins)
+        ax.set_xlabel(f'corrections {what}')
+        ax.set_ylabel('obstacles touched' if what == 'per obstacle' else 'scenarios')
+        ax.set_yscale('log')
+        ax.legend(fontsize=8)
+    fig.suptitle(f'{len(other)} sessions: corrections per distinct obstacle touched '
+                 '(MuJoCo ground truth) and per scenario', fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    out = [path.with_suffix('.png'), path.with_suffix('.svg')]
+    fig.savefig(out[0], dpi=100)
+    fig.savefig(out[1])
+    plt.close(fig)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--out', required=True)
@@ -230,7 +273,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--params', default=None, help='teaching.yaml (default config/)')
     ap.add_argument('--profile', default=None, help='a named profile (paper, default, ...)')
     ap.add_argument('--gen-root', default=str(REPO / 'out' / 'gen'))
-    ap.add_argument('--compare', default=None, help='another output folder of this bench')
+    ap.add_argument('--compare', default=None, help='another output folder of this bench; '
+                    'prints the change scenario by scenario')
+    ap.add_argument('--plot', help='with --compare: a figure of both (FILE.png, FILE.svg)')
     ap.add_argument('--quiet', action='store_true')
     args = ap.parse_args(argv)
     from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER
@@ -278,6 +323,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.compare:
         flat = {k: v for recs in records.values() for k, v in recs.items()}
         print(compare(flat, Path(args.compare)))
+        if args.plot:
+            print('written:', *plot_against(flat, Path(args.compare), Path(args.plot),
+                                            out.name))
     (out / 'summary.json').write_text(json.dumps(summary, indent=1))
     return 0
 
