@@ -83,7 +83,8 @@ class ArmBody:
         self.arm = arm
         model = arm.model
         if geometry is None:
-            geometry = _collision_geometry(model, arm.path)
+            geometry = getattr(arm, 'collision_geometry', None) or \
+                _collision_geometry(model, arm.path)
         self.capsules = [_capsule(o) for o in geometry.geometryObjects if o.parentJoint > 0]
         if not self.capsules:
             raise ModelError(f"{arm.path}: no collision geometry on the arm's joints")

@@ -66,6 +66,13 @@ class ArmModel:
         self.upper = self.model.upperPositionLimit.copy()
         self._read_geometry()
         self.held_object_length = _held_object_length(path)
+        # collision geometry (core/body.py), read now: a robot_description file may be
+        # temporary
+        try:
+            self.collision_geometry = pin.buildGeomFromMJCF(self.model, str(path),
+                                                            pin.GeometryType.COLLISION)
+        except Exception:  # noqa: BLE001 - the body cost then names the problem when used
+            self.collision_geometry = None
 
     # --- model structure -------------------------------------------------------------------
     def _body_frame(self, joint_id: int) -> int:
