@@ -6,6 +6,8 @@
   the paths drawn over it;
 - ``joint_cost``: g1^theta on the (theta_1, theta_2) slice through each arm contact (paper
   Figs. 8, 13), the joint path drawn over it;
+- ``body_cost``: the obstacle balls and surfaces the contacts put into G7 (extension), the
+  true obstacles and the paths;
 - ``corrections_boxplot`` and ``success_table`` for an experiment (paper Fig. 11, Table 2).
 """
 
@@ -220,10 +222,67 @@ def plot_joint_cost(report: dict[str, Any], out: Path) -> list[Path]:
     return _save(fig, out, 'joint_cost')
 
 
+def plot_body_cost(report: dict[str, Any], out: Path) -> list[Path]:
+    """G7's picture of the scene after the last contact: the obstacle balls every contact put
+    against the touching part (colour: their share of the chance, after the known free space
+    took away what the arm passed through) and the surfaces, with the true obstacles, the
+    simulator's contact points and the taught and final paths."""
+    from contact_path_teach.core.teaching import CorrectionPlanner
+    params = CostParams.from_mapping(dict(report['cost_parameters']), 'report')
+    contacts = [Contact.from_dict(c) for c in report['contacts']]
+    if params.alpha_body <= 0 or not contacts:
+        return []
+    arm = ArmModel(write_scene(_scenario(report)))
+    planner = CorrectionPlanner(arm, np.asarray(report['taught_waypoints']), params,
+                                report['method'])
+    attempts = [np.asarray(x) for x in report['control_points_per_attempt']]
+    followed = [attempts[min(i, len(attempts) - 1)] for i in range(len(contacts))]
+    balls, surfaces = planner.body_obstacles(contacts, followed)
+    fig = plt.figure(figsize=FIGURE_SIZE)
+    ax = fig.add_subplot(projection='3d')
+    for obs in report.get('obstacles', []):
+        _draw_obstacle(ax, obs)
+    if balls:
+        share: dict[int, float] = {}
+        for b in balls:
+            share[b.contact] = share.get(b.contact, 0.0) + b.weight
+        chance = np.array([b.weight / share[b.contact] * b.scale for b in balls])
+        sc = ax.scatter(*np.array([b.center for b in balls]).T, c=chance, cmap='viridis',
+                        s=[(b.radius * 1000) ** 2 / 6 for b in balls], alpha=0.6,
+                        depthshade=False)
+        fig.colorbar(sc, ax=ax, shrink=0.6, label="ball's share of its contact's chance")
+    for patch in surfaces:
+        if patch.radius > 10:                      # the soft floor: a line, not a disc
+            continue
+        t = np.linspace(0, 2 * np.pi, 40)
+        u = np.cross(patch.normal, [1.0, 0.0, 0.0])
+        if np.linalg.norm(u) < 1e-6:
+            u = np.cross(patch.normal, [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        w = np.cross(patch.normal, u)
+        ring = patch.point + patch.radius * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * w)
+        ax.plot(*ring.T, color='tab:brown', lw=1)
+    for i, (pts, colour, label) in enumerate(((attempts[0], 'tab:blue', 'taught'),
+                                              (attempts[-1], 'tab:green', 'final'))):
+        ax.plot(*sample_spline(pts, 101).T, color=colour, lw=2, label=label)
+    truth = [c.true_position for c in contacts if c.true_position]
+    if truth:
+        ax.scatter(*np.array(truth).T, color='k', marker='x', s=40, label='contact (simulator)')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_zlabel('z [m]')
+    ax.set_title(f'{report["scenario"]}: where the contacts say obstacles may be (G7), '
+                 f'{len(balls)} balls, {sum(p.radius <= 10 for p in surfaces)} surfaces',
+                 fontsize=9)
+    ax.legend(loc='upper left', fontsize=7)
+    return _save(fig, out, 'body_cost')
+
+
 def plot_report(report: dict[str, Any], out: str | Path) -> list[Path]:
     """Every picture of one session into ``out``."""
     out = Path(out)
-    return plot_paths(report, out) + plot_hand_cost(report, out) + plot_joint_cost(report, out)
+    return plot_paths(report, out) + plot_hand_cost(report, out) + \
+        plot_joint_cost(report, out) + plot_body_cost(report, out)
 
 
 def plot_experiment(summary: dict[str, Any], out: str | Path) -> list[Path]:

@@ -21,8 +21,9 @@ def test_run_report_folder_has_pictures(tmp_path):
     report = tmp_path / 'report.json'
     assert main(['run', 'config/scenarios/pattern04.yaml', '--report', str(report)]) == 0
     names = {p.name for p in tmp_path.iterdir()}
-    assert {'paths.png', 'paths.svg', 'joint_cost.png', 'joint_cost.svg'} <= names
-    for name in ('paths.png', 'joint_cost.png'):
+    assert {'paths.png', 'paths.svg', 'joint_cost.png', 'joint_cost.svg', 'body_cost.png',
+            'body_cost.svg'} <= names
+    for name in ('paths.png', 'joint_cost.png', 'body_cost.png'):
         _check_png(tmp_path / name)
     # plot again from the report alone
     out = tmp_path / 'again'
