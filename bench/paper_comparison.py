@@ -34,7 +34,7 @@ import numpy as np
 from contact_path_teach.core.contact import hand_force
 from contact_path_teach.core.robot import ArmModel
 from contact_path_teach.scenarios import load_scenario
-from contact_path_teach.sim.scene import write_scene
+from contact_path_teach.sim.scene import scenario_arm
 
 
 def kind(name: str) -> str:
@@ -91,8 +91,7 @@ def main(argv: list[str] | None = None) -> int:
                 row['arm contact, then the same obstacle again'] += 1
             if r['method'] == 'hand':
                 if r['scenario_file'] not in arms:
-                    arms[r['scenario_file']] = ArmModel(write_scene(
-                        load_scenario(r['scenario_file'])))
+                    arms[r['scenario_file']] = scenario_arm(load_scenario(r['scenario_file']))
                 lever = clearance_per_hand_move(arms[r['scenario_file']], c)
                 if lever is not None:
                     levers[c.get('true_link') or '?'].append(lever)

@@ -1,4 +1,5 @@
-"""`contact-path-teach`: run, session, experiment, generate, plot, replay.
+"""`contact-path-teach`: run, session, experiment, generate, calibrate, thresholds, plot, replay,
+export.
 
 Also `python -m contact_path_teach`.
 """
@@ -16,17 +17,21 @@ import sys
 import time
 from typing import Any
 
+from contact_path_teach.arms import DEFAULT_ARM, load_arm
 from contact_path_teach.core.costs import METHODS
 from contact_path_teach.core.errors import ContactPathTeachError
 from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER, OPTIMIZERS
 from contact_path_teach.report import write_report
-from contact_path_teach.scenarios import builtin_scenarios, load_scenario
+from contact_path_teach.scenarios import builtin_scenarios, load_scenario, load_scenario_for
 
 __all__ = ['main']
 
 PROFILE_NAMES = ('default', 'paper')
 PROFILE_HELP = ("'paper': the paper's method, every extension off (profiles.py), with the "
                 "paper's optimiser unless --optimizer; 'default': ours")
+ARM_HELP = ("arm file of config/arms/ (arm6, ur5, panda) or a path; default: the scenario's "
+            'arm: (arm6 if it names none)')
+
 PAPER = {'success': {'joint': 0.8, 'hand': 0.5},
          'example': {'joint': {'corrections': 2, 'ms': 1448, 'total_s': 137.4},
                      'hand': {'corrections': 23, 'ms': 185, 'total_s': 367.5}}}
@@ -65,7 +70,7 @@ def _summary(report: dict[str, Any]) -> str:
 def cmd_run(args: argparse.Namespace) -> int:
     from contact_path_teach.runner import run_session
     from contact_path_teach.sim.scene import write_scene
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario_for(args.scenario, args.arm)
     cost, sim, args.optimizer = _settings(args)
     if args.viewer:
         from contact_path_teach.render import viewer_available
@@ -82,8 +87,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.export_scene:
         write_scene(scenario, args.export_scene)
         print(f'scene written to {args.export_scene}')
-    print(f'teaching {scenario.name}: {len(scenario.waypoints)} waypoints, '
-          f'{len(scenario.obstacles)} obstacle(s) unknown to the planner', flush=True)
+    print(f'teaching {scenario.name} on arm {scenario.arm}: {len(scenario.waypoints)} '
+          f'waypoints, {len(scenario.obstacles)} obstacle(s) unknown to the planner', flush=True)
     report, _ = run_session(scenario, args.method, args.optimizer, cost, sim,
                             on_event=_print_event, scene_path=scene_file,
                             viewer=args.viewer)
@@ -116,9 +121,9 @@ def _settings(args: argparse.Namespace) -> tuple[Any, Any, str]:
 
 
 def _experiment_job(path: str, method: str, optimizer: str, params: str | None,
-                    out: str) -> dict[str, Any]:
+                    out: str, arm: str | None = None) -> dict[str, Any]:
     from contact_path_teach.runner import load_params, run_session
-    scenario = load_scenario(path)
+    scenario = load_scenario_for(path, arm)
     cost, sim = load_params(params)
     report, _ = run_session(scenario, method, optimizer, cost, sim)
     write_report(report, Path(out) / 'runs' / f'{scenario.name}_{method}_{optimizer}.json')
@@ -134,14 +139,16 @@ def _progress(done: int, total: int, label: str, t0: float) -> None:
 
 
 def run_experiment(scenarios: list[Path], methods: list[str], optimizers: list[str],
-                   out: Path, params: str | None = None, workers: int = 2) -> dict[str, Any]:
-    """Every scenario x method x optimiser; summary.json, runs.csv, one report per run."""
+                   out: Path, params: str | None = None, workers: int = 2,
+                   arm: str | None = None) -> dict[str, Any]:
+    """Every scenario x method x optimiser (on ``arm``, else each scenario's own);
+    summary.json, runs.csv, one report per run."""
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(str(s), m, o) for o in optimizers for m in methods for s in scenarios]
     reports: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(_experiment_job, s, m, o, params, str(out)): (s, m, o)
+        futures = {pool.submit(_experiment_job, s, m, o, params, str(out), arm): (s, m, o)
                    for s, m, o in jobs}
         for i, fut in enumerate(as_completed(futures), 1):
             s, m, o = futures[fut]
@@ -230,9 +237,12 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     if args.scenarios:
         scenarios = sorted(Path(args.scenarios).glob('*.yaml'))
     else:
-        scenarios = builtin_scenarios()
+        scenarios = builtin_scenarios(args.arm)
     if not scenarios:
-        raise ContactPathTeachError(f'no scenario files found in {args.scenarios or "built-ins"}')
+        raise ContactPathTeachError(f'no scenario files found in {args.scenarios or "built-ins"}'
+                                    + (f' of arm {args.arm}' if args.arm else ''))
+    if args.arm:
+        load_arm(args.arm)                    # an unknown arm fails before anything runs
     for s in scenarios:
         load_scenario(s)                      # fail early, naming the bad file
     params, optimizers = args.params, args.optimizer or [DEFAULT_OPTIMIZER]
@@ -243,7 +253,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
                                   f'# profile {args.profile} (contact_path_teach/profiles.py)\n'))
         optimizers = args.optimizer or [chosen.optimizer]
     summary = run_experiment(scenarios, args.method or list(METHODS), optimizers,
-                             Path(args.out), params, args.workers)
+                             Path(args.out), params, args.workers, args.arm)
     text = format_tables(summary)
     (Path(args.out) / 'tables.md').write_text(text + '\n')
     print(text)
@@ -285,6 +295,12 @@ def cmd_replay(args: argparse.Namespace) -> int:
     print(f'{res["corrections"]} correction(s) replayed from {args.bag}: max difference '
           f'{res["max_difference_mm"]:.3f} mm -> {"REPRODUCED" if ok else "DIFFERENT"} '
           f'(tolerance {args.tolerance_mm} mm)')
+    if res['commands']:
+        worst = res['path_command_max_rad']
+        print(f'{res["commands"]} commanded trajectories recorded; the path trajectory of '
+              f'{res["path_commands_found"]} of {res["corrections"] + 1} attempts computed '
+              'again and found among them' +
+              (f' (max difference {worst:.1e} rad)' if worst is not None else ''))
     if args.plot:
         from contact_path_teach.plot import plot_report
         out = Path(args.out or Path(args.bag).parent / 'replay')
@@ -293,14 +309,76 @@ def cmd_replay(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from contact_path_teach.export import export_session
+    res = export_session(args.session, args.out)
+    print(f'final path from {res["source"]}: {res["points"]} points, '
+          f'{res["duration_s"]:.2f} s, joints {res["joint_names"]}')
+    print(f'written: {res["yaml"]}\n         {res["csv"]}')
+    print('send it (the arm at rest at the taught start): ros2 topic pub --once '
+          f'/{args.controller}/joint_trajectory trajectory_msgs/msg/JointTrajectory '
+          f'"$(cat {res["yaml"]})"')
+    return 0
+
+
+def cmd_thresholds(args: argparse.Namespace) -> int:
+    from contact_path_teach.calibrate import free_motion_of_bag
+    res = free_motion_of_bag(args.bag, args.estimator, args.effort_gain or [1.0],
+                             args.attempt or None, args.torque_source, args.arm or '')
+    print(f'{res["samples"]} samples while following ({res["estimator"]} estimate):')
+    for name, peak in zip(res['joint_names'], res['max_abs_tau_c']):
+        print(f'  {name}: max |tau_c| {peak:.3f} N m -> threshold {args.margin * peak:.3f}')
+    print('thresholds: [' + ', '.join(f'{args.margin * p:.3f}' for p in res['max_abs_tau_c'])
+          + ']   # contact_detector thresholds [N m]')
+    return 0
+
+
 def cmd_generate(args: argparse.Namespace) -> int:
     from contact_path_teach.generate import write_scenarios
     t0 = time.perf_counter()
     paths = write_scenarios(args.seed, args.count, args.out,
-                            progress=lambda i, n, name: _progress(i, n, name, t0))
+                            progress=lambda i, n, name: _progress(i, n, name, t0),
+                            arm=args.arm or DEFAULT_ARM)
     sys.stderr.write('\n')
-    print(f'{len(paths)} scenarios (seed {args.seed}) written to {args.out}')
+    print(f'{len(paths)} scenarios (seed {args.seed}, arm {args.arm or DEFAULT_ARM}) written to '
+          f'{args.out}')
     return 0
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    from contact_path_teach.calibrate import calibrate_thresholds
+    from contact_path_teach.runner import load_params
+    _, sim = load_params(args.params)
+    t0 = time.perf_counter()
+    res = calibrate_thresholds(args.arm or DEFAULT_ARM, sim, args.seconds, margin=args.margin,
+                               progress=lambda text: sys.stderr.write(f'\r{text:<70}'))
+    sys.stderr.write('\n')
+    spec = load_arm(res['arm'])
+    print(f'arm {res["arm"]}: {res["free_motion_s"]:.0f} s of free motion along its patterns '
+          f'at angle noise {res["noise"]["angle_rad"]:g} rad, torque noise '
+          f'{res["noise"]["torque_nm"]:g} N m ({time.perf_counter() - t0:.0f} s)')
+    print('| joint | max abs(tau_c) free [N m] | suggested threshold [N m] | now [N m] |')
+    print('|---|---|---|---|')
+    now = sim.for_arm(spec).thresholds
+    for name, peak, thr, cur in zip(_joint_names(res['arm']), res['max_abs_tau_c'],
+                                    res['thresholds'], now):
+        print(f'| {name} | {peak:.3f} | {thr:.1f} | {cur:g} |')
+    for check in res['checks']:
+        print(f'check with these thresholds at {check["noise_factor"]:g}x the noise, '
+              f'{check["sim_s"]:.0f} s: {check["false_contacts"]} false contact(s), largest '
+              f'abs(tau_c)/threshold {check["max_ratio"]:.2f}')
+    print(f'for {spec.source} sim: thresholds: {res["thresholds"]}')
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(res, indent=1))
+    return 0 if all(c['false_contacts'] == 0 for c in res['checks']) else 1
+
+
+def _joint_names(arm: str) -> list[str]:
+    from contact_path_teach.scenarios import parse_scenario
+    from contact_path_teach.sim.scene import scenario_arm
+    return scenario_arm(parse_scenario({'name': 'names', 'arm': arm, 'waypoints':
+                                        [[0.4, 0, 0.3], [0.5, 0, 0.3]]})).joint_names
 
 
 def cmd_session(args: argparse.Namespace) -> int:
@@ -313,12 +391,13 @@ def cmd_session(args: argparse.Namespace) -> int:
                                   '.yaml', f'# profile {args.profile}\n').resolve())
         optimizer = args.optimizer or chosen.optimizer
     report = run_ros_session(args.scenario, method=args.method, optimizer=optimizer,
-                             out_dir=args.out, params_file=params,
+                             arm=args.arm, out_dir=args.out, params_file=params,
                              real_time_factor=args.real_time_factor, timeout_s=args.timeout,
                              lockstep=True if args.lockstep else None,
                              respawn=() if args.no_respawn else RESPAWN,
                              planner_timeout_s=args.planner_timeout,
                              joint_states_timeout_s=args.joint_states_timeout,
+                             controller=args.controller, arm_params=args.arm_params,
                              log=lambda line: print(line, flush=True))
     print(_summary(report))
     print(f'session folder: {args.out}')
@@ -335,6 +414,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"default: the profile's, else {DEFAULT_OPTIMIZER}")
     run.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
     run.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
+    run.add_argument('--arm', help=ARM_HELP)
     run.add_argument('--report', help='write the JSON report here')
     run.add_argument('--export-scene', help='write the compiled MuJoCo scene (MJCF) here')
     run.add_argument('--no-plots', action='store_true', help='no pictures beside the report')
@@ -350,6 +430,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"default: the profile's, else {DEFAULT_OPTIMIZER}")
     ses.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
     ses.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
+    ses.add_argument('--arm', help=ARM_HELP)
     ses.add_argument('--out', default='out/session')
     ses.add_argument('--real-time-factor', type=float, default=0.0,
                      help='sim seconds per wall second; 0 = as fast as the detector keeps up')
@@ -365,7 +446,35 @@ def build_parser() -> argparse.ArgumentParser:
     ses.add_argument('--joint-states-timeout', type=float, default=20.0,
                      help='fail if no joint_states come for this long while the arm should '
                      'move [s]')
+    ses.add_argument('--controller', default='joint_trajectory_controller',
+                     help="name of the simulator's joint_trajectory_controller")
+    ses.add_argument('--arm-params', help='parameter file every node but the simulator and '
+                     'the recorder reads last (as launch arm_params:=)')
     ses.set_defaults(func=cmd_session)
+    ex = sub.add_parser('export', help='the final path of a session as JointTrajectory YAML '
+                        'and CSV')
+    ex.add_argument('session', help='a session folder (with bag/ or report.json), a bag or '
+                    'a report.json')
+    ex.add_argument('--out', help='folder for final_path.yaml and final_path.csv (default: '
+                    'the session folder)')
+    ex.add_argument('--controller', default='joint_trajectory_controller',
+                    help='controller name for the printed ros2 topic pub line')
+    ex.set_defaults(func=cmd_export)
+    th = sub.add_parser('thresholds', help='contact thresholds from the bag of a free-motion '
+                        'run')
+    th.add_argument('bag', help='the bag of a session with no obstacle in reach')
+    th.add_argument('--estimator', choices=('inverse_dynamics', 'gravity'),
+                    default='inverse_dynamics')
+    th.add_argument('--effort-gain', type=float, nargs='+',
+                    help='N m per unit of joint_states.effort (one, or one per joint)')
+    th.add_argument('--margin', type=float, default=2.0,
+                    help='thresholds = margin x the largest |tau_c| of free motion')
+    th.add_argument('--attempt', type=int, action='append',
+                    help='only this attempt (repeatable; default: every attempt)')
+    th.add_argument('--torque-source', choices=('joint_sensor', 'motor'),
+                    default='joint_sensor', help='what joint_states effort holds')
+    th.add_argument('--arm', help="arm file (config/arms/); default: robot_description's robot")
+    th.set_defaults(func=cmd_thresholds)
     plo = sub.add_parser('plot', help='pictures of a report, a session or an experiment folder')
     plo.add_argument('source', help='report.json, a session folder or an experiment folder')
     plo.add_argument('--out', help='folder for the pictures (default: beside the source)')
@@ -384,7 +493,19 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument('--seed', type=int, default=1)
     gen.add_argument('--count', type=int, default=60)
     gen.add_argument('--out', default='out/generated')
+    gen.add_argument('--arm', help='arm the scenarios are for (config/arms/); default arm6')
     gen.set_defaults(func=cmd_generate)
+    cal = sub.add_parser('calibrate', help="contact thresholds from a free-motion run of an "
+                         "arm's patterns")
+    cal.add_argument('--arm', help='arm (config/arms/); default arm6')
+    cal.add_argument('--seconds', type=float, default=60.0,
+                     help='free motion per pattern and per noise level [s]')
+    cal.add_argument('--margin', type=float, default=2.0,
+                     help='threshold = margin x the largest free-motion abs(tau_c)')
+    cal.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    cal.add_argument('--json', help='write the figures here')
+    cal.set_defaults(func=cmd_calibrate)
+
     exp = sub.add_parser('experiment', help="every pattern x method; the paper's tables")
     exp.add_argument('--out', default='out/experiment')
     exp.add_argument('--scenarios', help='folder of scenario YAML files (default: built-ins)')
@@ -392,6 +513,8 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument('--optimizer', action='append', choices=sorted(OPTIMIZERS))
     exp.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
     exp.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
+    exp.add_argument('--arm', help='run on this arm (config/arms/); without --scenarios: its '
+                     'built-in patterns (default arm6: config/scenarios/pattern*.yaml)')
     exp.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))
     exp.add_argument('--no-plots', action='store_true')
     exp.set_defaults(func=cmd_experiment)

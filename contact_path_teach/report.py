@@ -10,12 +10,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from contact_path_teach.arms import ArmSpec, load_arm
 from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.scenarios import Scenario
 
-__all__ = ['build_report', 'contact_agreement', 'load_report', 'obstacle_accounting',
-           'write_report']
+__all__ = ['apply_ground_truth', 'build_report', 'contact_agreement', 'load_report',
+           'obstacle_accounting', 'write_report']
 
 
 def _plain(value: Any) -> Any:
@@ -70,12 +71,13 @@ def build_report(*, scenario: Scenario, method: str, optimizer: str, success: bo
         'max_tracking_error_m': max_tracking_error_m,
         'peak_contact_force_n': max(peak_contact_forces_n, default=0.0),
         'detection_delay_ms': list(detection_delays_ms),
+        'arm': scenario.arm,
         'holds_object': scenario.holds_object,
         'obstacles': [o.to_dict() for o in scenario.obstacles],
         'cost_parameters': cost_params.to_dict(),
         'sim_parameters': asdict(sim_params) if sim_params is not None else None,
         'scene_file': scene_file,
-        'part_agreement': contact_agreement(contacts),
+        'part_agreement': contact_agreement(contacts, load_arm(scenario.arm)),
         'per_obstacle': obstacle_accounting(contacts, len(optimization_ms)),
     }
     if extra:
@@ -83,12 +85,59 @@ def build_report(*, scenario: Scenario, method: str, optimizer: str, success: bo
     return _plain(report)
 
 
-def contact_agreement(contacts: Sequence[Contact]) -> dict[str, int]:
-    """Decided part and link against the simulator's ground truth."""
+def apply_ground_truth(truth: Sequence[tuple[int, Sequence[dict[str, Any]]]],
+                       attempt_starts_ns: Sequence[int], contacts: Sequence[Contact],
+                       window_ns: int = 100_000_000) -> tuple[list[float], list[float]]:
+    """The simulator's contact log (``(stamp_ns, [contact dict])`` at every step with an
+    arm-scene contact) against the session: sets each contact's ``true_*`` fields (the touch
+    at its sample, else the latest of the ``window_ns`` before it: a bounce may end the touch
+    before the debounce confirms it) and returns (peak total normal force per attempt [N],
+    detection delay per contact from its attempt's first touch [ms])."""
+    starts = list(attempt_starts_ns) + [1 << 62]
+    peaks = [0.0] * len(attempt_starts_ns)
+    first: list[int | None] = [None] * len(attempt_starts_ns)
+    for ns, touches in truth:
+        for k in range(len(attempt_starts_ns)):
+            if starts[k] < ns <= starts[k + 1]:
+                peaks[k] = max(peaks[k], float(sum(c['normal_force_n'] for c in touches)))
+                if first[k] is None:
+                    first[k] = ns
+                break
+    delays = []
+    for contact in contacts:
+        stamp = int(round(contact.sim_time_s * 1e9))
+        touches: Sequence[dict[str, Any]] = []
+        for ns, now in reversed(truth):
+            if ns <= stamp:
+                touches = now if stamp - ns <= window_ns else []
+                break
+        if touches:
+            main = max(touches, key=lambda c: c['normal_force_n'])
+            contact.true_part, contact.true_link = main['part'], main['link']
+            contact.true_link_index = main['link_index']
+            contact.true_position = list(main['position'])
+            contact.true_force_n = float(sum(c['normal_force_n'] for c in touches))
+            contact.true_obstacle = main.get('obstacle')
+        k = next((i for i in range(len(attempt_starts_ns)) if starts[i] < stamp <= starts[i + 1]),
+                 None)
+        if k is not None and first[k] is not None and first[k] <= stamp:
+            delays.append((stamp - first[k]) * 1e-6)
+    return peaks, delays
+
+
+def contact_agreement(contacts: Sequence[Contact], arm: ArmSpec | None = None
+                      ) -> dict[str, int]:
+    """Decided part and link against the simulator's ground truth.
+
+    An arm contact's link counts as right when the touched body belongs to the part class
+    decided (the arm file's parts: on the reference arm links 3 and 4 are one class, the
+    forearm line; core/contact.py explains why).
+    """
+    arm = arm or load_arm()
     checked = [c for c in contacts if c.true_link is not None]
     part = sum(c.part == c.true_part for c in checked)
-    link = sum(c.part == c.true_part and (c.part != 'arm' or _link_class(c.link_index)
-                                          == _link_class(c.true_link_index))
+    link = sum(c.part == c.true_part and (c.part != 'arm' or c.link_index
+                                          == _link_class(arm, c.true_link, c.true_link_index))
                for c in checked)
     return {'contacts': len(contacts), 'with_ground_truth': len(checked),
             'part_agrees': int(part), 'part_and_link_agree': int(link)}
@@ -114,9 +163,10 @@ def obstacle_accounting(contacts: Sequence[Contact], corrections: int) -> dict[s
             'contact_obstacles': [c.true_obstacle for c in contacts]}
 
 
-def _link_class(k: int | None) -> int | None:
-    """Links 3 and 4 are one class, the forearm line (core/contact.py explains why)."""
-    return 4 if k in (3, 4) else k
+def _link_class(arm: ArmSpec, link: str | None, k: int | None) -> int | None:
+    """The class (cost joints k) of a touched body: its part's, else its own joint index."""
+    part = arm.part_of_link(link) if link else None
+    return part.joints if part is not None else k
 
 
 def write_report(report: dict[str, Any], path: str | Path) -> Path:
