@@ -5,7 +5,13 @@
 # config/paper.yaml --optimizer nelder-mead-paper). Written from contact_path_teach/profiles.py
 # (test/test_profiles.py checks that the two agree).
 costs:
-  alpha: [1.0, 15.0, 10.0, 5.0, 1.0]
+costs:
+  alpha:
+  - 1.0
+  - 15.0
+  - 10.0
+  - 5.0
+  - 1.0
   a_x: 100.0
   gamma_x: 0.15
   sigma_x: 0.05
@@ -38,18 +44,14 @@ sim:
   hand_speed: 0.05
   return_speed: 0.1
   ramp_s: 0.5
-  kp: [600.0, 600.0, 300.0, 60.0, 60.0, 15.0]
-  kd: [40.0, 40.0, 20.0, 4.0, 4.0, 1.5]
   torque_source: joint_sensor
   estimator: gravity
   angle_noise_rad: 0.0
   torque_noise_nm: 0.0
   noise_seed: 0
-  thresholds: [1.5, 1.5, 1.0, 0.5, 0.5, 0.3]
   debounce: 5
   settle_s: 0.3
   goal_tolerance: 0.01
   log_every: 10
   force_limit_n: 1000000000.0
-  impact_force_per_speed: 1200.0
   backoff_m: 0.0

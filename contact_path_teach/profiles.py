@@ -161,8 +161,9 @@ def params_mapping(s: Settings) -> dict[str, Any]:
     """``costs:`` and ``sim:`` of a teaching.yaml holding these settings."""
     costs = {f.name: (list(v) if isinstance(v := getattr(s.cost, f.name), tuple) else v)
              for f in fields(CostParams) if f.name != 'extra'}
+    # per-arm values left unset (None) come from the arm file (SimParams.for_arm)
     sim = {f.name: (list(v) if isinstance(v := getattr(s.sim, f.name), tuple) else v)
-           for f in fields(SimParams)}
+           for f in fields(SimParams) if getattr(s.sim, f.name) is not None}
     return {'costs': costs, 'sim': sim}
 
 
@@ -170,7 +171,7 @@ def write_params(s: Settings, path: str | Path, header: str = '') -> Path:
     """A teaching.yaml for these settings (the optimiser is not a parameter of the file)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = yaml.safe_dump(params_mapping(s), sort_keys=False, default_flow_style=None)
+    text = yaml.safe_dump(params_mapping(s), sort_keys=False, default_flow_style=False)
     path.write_text(header + text)
     return path
 
@@ -179,6 +180,8 @@ def same_settings(a: Settings, b: Settings) -> bool:
     """Equal up to the rounding a YAML file holds (pi/6 to 10 digits)."""
     ma, mb = params_mapping(a), params_mapping(b)
     for section in ('costs', 'sim'):
+        if set(ma[section]) != set(mb[section]):
+            return False
         for key, x in ma[section].items():
             y = mb[section][key]
             xs, ys = (x, y) if isinstance(x, list) else ([x], [y])

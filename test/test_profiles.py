@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from contact_path_teach import profiles
+from contact_path_teach.arms import load_arm
 from contact_path_teach.cli import main
 from contact_path_teach.core.costs import CostParams
 from contact_path_teach.core.errors import ScenarioError
@@ -43,7 +44,8 @@ def test_paper_profile_is_the_papers_method_and_the_shipped_file():
     assert paper.optimizer == 'nelder-mead-paper' and paper.extensions_on == ()
     assert (c.alpha_limits, c.repeat_gain, c.alpha_body, c.alpha_tabu) == (0, 0, 0, 0)
     assert c.feasibility_retries == 0 and not c.free_space
-    assert s.estimator == 'gravity' and s.backoff_m == 0.0 and s.speed_cap() > 1e3
+    assert s.estimator == 'gravity' and s.backoff_m == 0.0
+    assert s.for_arm(load_arm()).speed_cap() > 1e3
     # Table 1 untouched
     table1 = CostParams()
     for name in ('alpha', 'a_x', 'gamma_x', 'sigma_x', 'a_theta', 'a_m', 'n_q',
