@@ -244,10 +244,10 @@ def plot_against(records: dict[str, dict[str, Any]], other_dir: Path, path: Path
         top = max(mine + theirs + [1])
         bins = np.arange(0, top + 1)
         width = 0.4
-        for shift, vals, label in ((-width / 2, theirs, f'{other_dir.name} ({sum(theirs)})'),
-                                   (width / 2, mine, f'{label} ({sum(mine)})')):
+        for shift, vals, name in ((-width / 2, theirs, f'{other_dir.name} ({sum(theirs)})'),
+                                  (width / 2, mine, f'{label} ({sum(mine)})')):
             counts = [sum(v == b for v in vals) for b in bins]
-            ax.bar(bins + shift, counts, width, label=label)
+            ax.bar(bins + shift, counts, width, label=name)
         ax.set_xticks(bins)
         ax.set_xlabel(f'corrections {what}')
         ax.set_ylabel('obstacles touched' if what == 'per obstacle' else 'scenarios')

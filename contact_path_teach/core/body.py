@@ -66,9 +66,18 @@ def _capsule(obj: pin.GeometryObject) -> Capsule:
         place = obj.placement
         a = place.act(centre - half)
         b = place.act(centre + half)
-        return Capsule(obj.name, int(obj.parentJoint), a, b, radius)
+        return _canonical(Capsule(obj.name, int(obj.parentJoint), a, b, radius))
     place = obj.placement
-    return Capsule(obj.name, int(obj.parentJoint), place.act(-half), place.act(half), radius)
+    return _canonical(Capsule(obj.name, int(obj.parentJoint), place.act(-half), place.act(half),
+                              radius))
+
+
+def _canonical(c: Capsule) -> Capsule:
+    """End a nearer the joint's origin: an MJCF capsule and the URDF cylinder made of it (its
+    axis may be flipped) give the same capsule, and the same rows of obstacle balls."""
+    if np.linalg.norm(c.b) < np.linalg.norm(c.a) - 1e-12:
+        return Capsule(c.name, c.joint, c.b, c.a, c.radius)
+    return c
 
 
 class ArmBody:
