@@ -181,3 +181,22 @@ def test_refute_takes_away_what_the_arm_passed_through(arm, body):
     close = BodyObstacle(mid + (body.radii[fore] + 0.02) * side, 0.03, 0)
     assert refute([close], (fa, fb, fr, core)) == [close]
     assert refute([close], (fa, fb, fr, np.full(len(fr), -1.0))) == []
+
+
+def test_urdf_description_gives_the_same_body():
+    """Over ROS the planner has the arm's URDF (capsules there are cylinders, some axes
+    flipped): its body must be the in-process one, or the two would correct differently."""
+    from contact_path_teach.arms import load_arm
+    from contact_path_teach.scenarios import parse_scenario
+    from contact_path_teach.sim.scene import robot_description_urdf, scenario_arm
+    spec = load_arm('arm6')
+    q = np.random.default_rng(9).uniform(-1.5, 1.5, (4, 6))
+    for held in (False, True):
+        urdf = ArmBody(ArmModel.from_urdf(robot_description_urdf(spec, held), spec))
+        mjcf = ArmBody(scenario_arm(parse_scenario(
+            {'name': 'x', 'holds_object': held, 'waypoints': [[0.4, -0.2, 0.3],
+                                                            [0.4, 0.2, 0.3]]})))
+        assert len(urdf.capsules) == len(mjcf.capsules) == 6 + held
+        np.testing.assert_allclose(urdf.radii, mjcf.radii, atol=1e-12)
+        for x, y in zip(urdf.segments(q), mjcf.segments(q)):
+            np.testing.assert_allclose(x, y, atol=1e-9)
