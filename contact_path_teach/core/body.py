@@ -298,9 +298,10 @@ def contacted_capsules(body: ArmBody, part: str, link_index: int) -> np.ndarray:
     Held object: its own geometry; hand: the last two links but the held object; arm link k:
     links k - 1 and k (the forearm line k = 4 of the reference arm is links 3 and 4; for the
     upper arm k = 2 link 1 turns in place about its axis, and a capsule that does not move
-    along the path is dropped by ``contact_obstacles``). Taking the neighbour k + 1 as well
-    (a forearm touch at the elbow reads as an upper arm one) was tried and made upper arm
-    corrections too wide: 80 instead of 30 corrections on 30 generated upper arm scenarios.
+    along the path is dropped by ``contact_obstacles``). A forearm touch at the elbow reads as
+    an upper arm one; taking the next link as a full part of the obstacle was tried (with an
+    earlier G7) and made upper arm corrections too wide, 80 instead of 30 corrections on 30
+    generated upper arm scenarios: ``contact_obstacles`` gives it a share (``neighbour``).
     """
     from contact_path_teach.core.contact import PART_ARM, PART_OBJECT
     held = {c.name for c in body.capsules if c.name.startswith('held_object')}
@@ -343,7 +344,7 @@ def contact_obstacles(body: ArmBody, theta: np.ndarray, part: str, link_index: i
                       piece: float = 0.04, slow: float = 1.0 / 3.0,
                       weigh_by_speed: bool = True, neighbour: float = 0.0
                       ) -> list[BodyObstacle]:
-    """Obstacle capsules from one contact: against the side of the touching part it pushed.
+    """Obstacle balls from one contact: against the side of the touching part it pushed.
 
     The arm stopped at ``theta`` on the path through the control points ``followed``. The
     side of each capsule of the touching part (``contacted_capsules``) that met the obstacle
@@ -357,7 +358,8 @@ def contact_obstacles(body: ArmBody, theta: np.ndarray, part: str, link_index: i
     barely moves along the path (less than ``slow`` of its capsule's fastest point: near the
     axis the link turns about, which any path turning that joint sweeps) is left out; the
     others weigh in proportion to how fast they move (a fast point sweeps more space, and
-    meets an obstacle placed anywhere in it more often).
+    meets an obstacle placed anywhere in it more often). ``neighbour``: for an arm contact,
+    this share of the chance goes on a row along the next link class out.
     """
     q_path, s = followed_joint_path(body.arm, followed, q_start)
     theta = np.asarray(theta, float)
