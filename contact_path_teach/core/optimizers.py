@@ -137,7 +137,9 @@ def batch_search(obj: PathObjective, v0: np.ndarray,
        and 4 diagonals) by each of ``scales`` [m], one batch; the best is the start. A path
        through the centre of a cost is a stationary point or a local minimum of L at the
        scale of sigma_x = 0.05 m (test_optimizers.py has a recorded case); shifts of the
-       cost's own size and beyond see past it.
+       cost's own size and beyond see past it. The 0.3 m shift came with G7, whose obstacles
+       along a whole link are wider than one contact's g1: without it 146 instead of 140
+       corrections on the patterns and generated seeds 1, 2 (README, issue 14).
     2. Compass (pattern) search from there, one batch per iteration: every +-step move of
        each coordinate; the Hooke-Jeeves pattern move x + k (x - x_prev) for each k in
        ``pattern_lengths``; the previous iteration's improving coordinate moves merged into
