@@ -26,6 +26,9 @@ from contact_path_teach.scenarios import builtin_scenarios, load_scenario, load_
 
 __all__ = ['main']
 
+PROFILE_NAMES = ('default', 'paper')
+PROFILE_HELP = ("'paper': the paper's method, every extension off (profiles.py), with the "
+                "paper's optimiser unless --optimizer; 'default': ours")
 ARM_HELP = ("arm file of config/arms/ (arm6, ur5, panda) or a path; default: the scenario's "
             'arm: (arm6 if it names none)')
 
@@ -37,7 +40,8 @@ PAPER = {'success': {'joint': 0.8, 'hand': 0.5},
 def _print_event(kind: str, info: dict[str, Any]) -> None:
     if kind == 'contact':
         c = info['contact']
-        truth = f' (simulator: {c.true_part}/{c.true_link})' if c.true_link else ''
+        truth = f' (simulator: {c.true_part}/{c.true_link} on {c.true_obstacle})' \
+            if c.true_link else ''
         print(f'  t={c.sim_time_s:7.2f} s  contact #{len(info.get("history", [])) or ""}'
               f'on attempt {info["attempt"]}: {c.part} / {c.link_name}{truth}', flush=True)
     elif kind == 'correction':
@@ -53,18 +57,21 @@ def _summary(report: dict[str, Any]) -> str:
     ms = report['optimization_ms']
     med = f'{statistics.median(ms):.0f} ms/correction' if ms else 'no correction'
     agree = report['part_agreement']
+    per = (report.get('per_obstacle') or {}).get('obstacles', {})
+    per_obstacle = ', '.join(f'{k}: {v["corrections"]}' for k, v in per.items()) or 'none'
     return (f'{report["scenario"]} [{report["method"]}, {report["optimizer"]}]: '
             f'{"SUCCESS" if report["success"] else "FAILURE"} after {report["corrections"]} '
             f'correction(s), {med}; sim {report["total_sim_time_s"]:.1f} s, wall '
             f'{report["wall_time_s"]:.1f} s; parts agree with ground truth '
-            f'{agree["part_and_link_agree"]}/{agree["with_ground_truth"]}; {report["reason"]}')
+            f'{agree["part_and_link_agree"]}/{agree["with_ground_truth"]}; corrections per '
+            f'obstacle touched {per_obstacle}; {report["reason"]}')
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from contact_path_teach.runner import load_params, run_session
+    from contact_path_teach.runner import run_session
     from contact_path_teach.sim.scene import write_scene
     scenario = load_scenario_for(args.scenario, args.arm)
-    cost, sim = load_params(args.params)
+    cost, sim, args.optimizer = _settings(args)
     if args.viewer:
         from contact_path_teach.render import viewer_available
         ok, why = viewer_available()
@@ -98,6 +105,19 @@ def cmd_run(args: argparse.Namespace) -> int:
             frames = render_final_run(report, scene_file, Path(args.report).parent)
             print(f'final run rendered (MuJoCo offscreen, EGL): {frames[-1]}')
     return 0 if report['success'] else 1
+
+
+def _settings(args: argparse.Namespace) -> tuple[Any, Any, str]:
+    """Cost and simulator parameters and the optimiser of --params / --profile / --optimizer:
+    a profile switches extensions off in the parameter file (profiles.py) and brings its
+    optimiser, which --optimizer overrides."""
+    from contact_path_teach.runner import load_params
+    if getattr(args, 'profile', None):
+        from contact_path_teach.profiles import profile
+        s = profile(args.profile, args.params)
+        return s.cost, s.sim, args.optimizer or s.optimizer
+    cost, sim = load_params(args.params)
+    return cost, sim, args.optimizer or DEFAULT_OPTIMIZER
 
 
 def _experiment_job(path: str, method: str, optimizer: str, params: str | None,
@@ -147,6 +167,9 @@ def run_experiment(scenarios: list[Path], methods: list[str], optimizers: list[s
                      'total_sim_time_s': r['total_sim_time_s'], 'wall_time_s': r['wall_time_s'],
                      'contacts': len(r['contacts']),
                      'part_agree': r['part_agreement']['part_and_link_agree'],
+                     'obstacles_touched': r['per_obstacle']['distinct_obstacles_touched'],
+                     'max_corrections_per_obstacle':
+                         r['per_obstacle']['max_corrections_per_obstacle'],
                      'peak_contact_force_n': r['peak_contact_force_n'], 'reason': r['reason']})
     with open(out / 'runs.csv', 'w', newline='') as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -222,9 +245,15 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         load_arm(args.arm)                    # an unknown arm fails before anything runs
     for s in scenarios:
         load_scenario(s)                      # fail early, naming the bad file
-    summary = run_experiment(scenarios, args.method or list(METHODS),
-                             args.optimizer or [DEFAULT_OPTIMIZER], Path(args.out),
-                             args.params, args.workers, args.arm)
+    params, optimizers = args.params, args.optimizer or [DEFAULT_OPTIMIZER]
+    if args.profile:
+        from contact_path_teach.profiles import profile, write_params
+        chosen = profile(args.profile, args.params)
+        params = str(write_params(chosen, Path(args.out) / f'params_{args.profile}.yaml',
+                                  f'# profile {args.profile} (contact_path_teach/profiles.py)\n'))
+        optimizers = args.optimizer or [chosen.optimizer]
+    summary = run_experiment(scenarios, args.method or list(METHODS), optimizers,
+                             Path(args.out), params, args.workers, args.arm)
     text = format_tables(summary)
     (Path(args.out) / 'tables.md').write_text(text + '\n')
     print(text)
@@ -354,9 +383,15 @@ def _joint_names(arm: str) -> list[str]:
 
 def cmd_session(args: argparse.Namespace) -> int:
     from contact_path_teach.session import RESPAWN, run_ros_session
-    report = run_ros_session(args.scenario, method=args.method, optimizer=args.optimizer,
-                             arm=args.arm,
-                             out_dir=args.out, params_file=args.params,
+    params, optimizer = args.params, args.optimizer or DEFAULT_OPTIMIZER
+    if args.profile:
+        from contact_path_teach.profiles import profile, write_params
+        chosen = profile(args.profile, args.params)
+        params = str(write_params(chosen, Path(args.out) / 'params' / f'profile_{args.profile}'
+                                  '.yaml', f'# profile {args.profile}\n').resolve())
+        optimizer = args.optimizer or chosen.optimizer
+    report = run_ros_session(args.scenario, method=args.method, optimizer=optimizer,
+                             arm=args.arm, out_dir=args.out, params_file=params,
                              real_time_factor=args.real_time_factor, timeout_s=args.timeout,
                              lockstep=True if args.lockstep else None,
                              respawn=() if args.no_respawn else RESPAWN,
@@ -375,8 +410,10 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser('run', help='one teaching session in-process (MuJoCo)')
     run.add_argument('scenario')
     run.add_argument('--method', choices=METHODS, default='joint')
-    run.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=DEFAULT_OPTIMIZER)
+    run.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=None,
+                     help=f"default: the profile's, else {DEFAULT_OPTIMIZER}")
     run.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    run.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
     run.add_argument('--arm', help=ARM_HELP)
     run.add_argument('--report', help='write the JSON report here')
     run.add_argument('--export-scene', help='write the compiled MuJoCo scene (MJCF) here')
@@ -389,8 +426,10 @@ def build_parser() -> argparse.ArgumentParser:
     ses = sub.add_parser('session', help='one session as separate ROS 2 node processes')
     ses.add_argument('scenario')
     ses.add_argument('--method', choices=METHODS, default='joint')
-    ses.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=DEFAULT_OPTIMIZER)
+    ses.add_argument('--optimizer', choices=sorted(OPTIMIZERS), default=None,
+                     help=f"default: the profile's, else {DEFAULT_OPTIMIZER}")
     ses.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    ses.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
     ses.add_argument('--arm', help=ARM_HELP)
     ses.add_argument('--out', default='out/session')
     ses.add_argument('--real-time-factor', type=float, default=0.0,
@@ -475,6 +514,7 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument('--method', action='append', choices=METHODS)
     exp.add_argument('--optimizer', action='append', choices=sorted(OPTIMIZERS))
     exp.add_argument('--params', help='parameter YAML (default config/teaching.yaml)')
+    exp.add_argument('--profile', choices=PROFILE_NAMES, help=PROFILE_HELP)
     exp.add_argument('--arm', help='run on this arm (config/arms/); without --scenarios: its '
                      'built-in patterns (default arm6: config/scenarios/pattern*.yaml)')
     exp.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))

@@ -75,6 +75,8 @@ class ArmModel:
             raise ModelError(f'Pinocchio cannot load {path}: {exc}') from exc
         self._setup(model, spec, str(path), hand_site or spec.hand_frame,
                     _mjcf_held_object_length(path, spec))
+        self.collision_geometry = _collision_geometry(
+            lambda: pin.buildGeomFromMJCF(model, str(path), pin.GeometryType.COLLISION))
 
     @classmethod
     def from_urdf(cls, text: str, spec: ArmSpec, source: str = 'URDF') -> 'ArmModel':
@@ -88,6 +90,8 @@ class ArmModel:
         if model.existFrame('held_object'):
             held = spec.held_center + 0.5 * spec.held_size[2]
         self._setup(model, spec, source, spec.hand_frame, held)
+        self.collision_geometry = _collision_geometry(
+            lambda: pin.buildGeomFromUrdfString(model, text, pin.GeometryType.COLLISION))
         return self
 
     def _setup(self, model: pin.Model, spec: ArmSpec, source: str, hand_site: str,
@@ -374,3 +378,13 @@ def _mjcf_held_object_length(path: Path, spec: ArmSpec) -> float:
         if geom.get('name') == 'held_object_geom':
             return spec.held_center + 0.5 * spec.held_size[2]
     return 0.0
+
+
+def _collision_geometry(build) -> pin.GeometryModel | None:
+    """The description's collision geometry (core/body.py), read with the model: a
+    robot_description file may be temporary. None if it has none Pinocchio can read (meshes
+    it cannot find): the body cost then says so when it is used."""
+    try:
+        return build()
+    except Exception:  # noqa: BLE001 - Pinocchio raises plain RuntimeError/ValueError
+        return None
