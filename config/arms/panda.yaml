@@ -24,5 +24,5 @@ armature: 0.05
 sim:
   kp: [600.0, 600.0, 600.0, 600.0, 150.0, 150.0, 50.0]
   kd: [40.0, 40.0, 40.0, 40.0, 8.0, 8.0, 3.0]
-  thresholds: [1.5, 1.5, 1.5, 1.0, 0.5, 0.5, 0.3]
+  thresholds: [0.5, 0.5, 0.5, 0.5, 0.4, 0.3, 0.4]           # calibrate: 2 x free-motion max, realistic noise
   impact_force_per_speed: 1200.0

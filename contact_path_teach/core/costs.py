@@ -33,6 +33,8 @@ BOOL_FIELDS = ('free_space', 'push_direction')
 # numeric IK inside the search: a point counts as solved this close [m] (a tenth of a mm moves
 # g1^theta by about 1e-3 of sigma_theta)
 IK_SEARCH_TOLERANCE = 1e-4
+# chord iterations before damped least squares takes the points still unsolved
+CHORD_ITERATIONS = 3
 
 
 @dataclass
@@ -428,9 +430,20 @@ class PathObjective:
                 self.arm.numeric_ik.first_order(anchor)
         k = xq.shape[-2]
         rows = np.rint(np.linspace(0.0, anchor.shape[0] - 1, k)).astype(int)
+        pinv = self._ik_anchor['map'][rows]
         dx = xq - self._ik_anchor['x'][rows]
-        guess = anchor[rows] + np.einsum('kij,...kj->...ki', self._ik_anchor['map'][rows], dx)
-        return self.arm.ik_from(xq, guess, iterations=8, tolerance=IK_SEARCH_TOLERANCE)
+        guess = anchor[rows] + np.einsum('kij,...kj->...ki', pinv[..., :3], dx)
+        # chord steps with the anchor's matrix; the points they leave unsolved (far from the
+        # anchor) get damped least squares. Neither moves in the null space: a 7-joint arm's
+        # posture continues the anchor's (which the follower's path IK resolves)
+        q, err = self.arm.numeric_ik.chord(xq, guess, pinv, CHORD_ITERATIONS)
+        far = err >= IK_SEARCH_TOLERANCE
+        excess = np.full(err.shape, -0.1)
+        if far.any():
+            q[far], excess[far] = self.arm.ik_from(xq[far], q[far], iterations=8,
+                                                   tolerance=IK_SEARCH_TOLERANCE,
+                                                   null_space=False)
+        return q, excess
 
     @property
     def v_anchor(self) -> np.ndarray:

@@ -177,14 +177,32 @@ class ToolDownIK:
         return np.concatenate([e_pos, self.w * e_rot], axis=-1), e_rot, fk
 
     def first_order(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Hand points (..., 3) at ``q`` (..., n) and the map (..., n, 3) from a hand motion dx
-        (tool orientation held) to the joint motion J^+ [dx; 0]: a warm start for points
-        near these."""
+        """Hand points (..., 3) at ``q`` (..., n) and the damped pseudo-inverse (..., n, 6) of
+        the task Jacobian there (orientation rows weighted as in ``errors``): its first three
+        columns map a hand motion dx (tool orientation held) to the joint motion J^+ [dx; 0],
+        a warm start for points near these; all six are the fixed matrix of ``chord``."""
         _, _, (origins, axes, hand, _) = self.errors(q, np.zeros(np.shape(q)[:-1] + (3,)))
         jac = self.chain.jacobian(origins, axes, hand)
+        jac[..., 3:, :] *= self.w
         jt = np.swapaxes(jac, -1, -2)
         pinv = jt @ np.linalg.inv(jac @ jt + np.eye(6) * self.damping ** 2)
-        return hand, pinv[..., :, :3]
+        return hand, pinv
+
+    def chord(self, x: np.ndarray, q0: np.ndarray, pinv: np.ndarray, iterations: int = 3
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """Newton steps with a fixed matrix (the chord method): q += pinv e(q), ``pinv``
+        (..., n, 6) from ``first_order`` at nearby joints. An iteration costs one FK, against
+        FK, Jacobian and a 6x6 solve per point for ``solve``; it converges where the Jacobian
+        changes little between q0 and the solution (a search's candidates near the path it
+        started from). Moves stay in the row space of that Jacobian (no null-space motion).
+        Returns (q, task error norm [m] per point)."""
+        q = np.array(q0, float)
+        for it in range(iterations + 1):
+            err, _, _ = self.errors(q, x)
+            if it == iterations:
+                break
+            q = np.clip(q + np.einsum('...ij,...j->...i', pinv, err), self.lower, self.upper)
+        return q, np.linalg.norm(err, axis=-1)
 
     def solve(self, x: np.ndarray, q0: np.ndarray, iterations: int = 30) -> IKResult:
         """IK for hand points (..., 3) from initial guesses (..., n) (broadcast)."""
@@ -194,16 +212,24 @@ class ToolDownIK:
         x = np.broadcast_to(x, shape + (3,))
         flat_q = q.reshape(-1, self.chain.n)
         flat_x = x.reshape(-1, 3)
-        active = np.arange(flat_q.shape[0])
+        count = flat_q.shape[0]
+        # the errors of every point as last evaluated (the final FK is the last check's)
+        pos_err = np.empty(count)
+        rot_err = np.empty(count)
+        active = np.arange(count)
         lam2 = np.eye(6) * self.damping ** 2
         it = 0
-        for it in range(1, iterations + 1):
+        for it in range(1, iterations + 2):
             qa, xa = flat_q[active], flat_x[active]
-            err, _, (origins, axes, hand, _) = self.errors(qa, xa)
+            err, e_rot, (origins, axes, hand, _) = self.errors(qa, xa)
+            pos_err[active] = np.linalg.norm(err[:, :3], axis=-1)
+            rot_err[active] = np.arcsin(np.clip(np.linalg.norm(e_rot, axis=-1), 0.0, 1.0))
+            done = np.einsum('bi,bi->b', err, err) < self.tolerance ** 2
+            if it > iterations or (done.all() and not self.null_gain):
+                break
             jac = self.chain.jacobian(origins, axes, hand)
             jac[:, 3:] *= self.w
             jt = np.swapaxes(jac, -1, -2)
-            done = np.einsum('bi,bi->b', err, err) < self.tolerance ** 2
             null = None
             if self.null_gain:
                 # (I - J^+ J) pull: the exact projector (J^+ undamped) leaves the task alone;
@@ -212,8 +238,8 @@ class ToolDownIK:
                 exact = jac @ jt + np.eye(6) * 1e-10
                 null = pull - (jt @ np.linalg.solve(exact, jac @ pull[..., None]))[..., 0]
                 done &= np.max(np.abs(null), axis=-1) < self.null_gain * self.tolerance * 10
-            if done.all():
-                break
+                if done.all():
+                    break
             keep = ~done
             active, qa, err, jac, jt = active[keep], qa[keep], err[keep], jac[keep], jt[keep]
             # dq = J^T (J J^T + lambda^2 I)^-1 e   (damped least squares)
@@ -224,8 +250,6 @@ class ToolDownIK:
             biggest = np.max(np.abs(dq), axis=-1, keepdims=True)
             dq = dq * np.minimum(1.0, self.max_step / np.maximum(biggest, 1e-12))
             flat_q[active] = np.clip(qa + dq, self.lower, self.upper)
-        err, e_rot, (_, _, hand, _) = self.errors(flat_q, flat_x)
-        pos_err = np.linalg.norm(flat_x - hand, axis=-1)
-        rot_err = np.arcsin(np.clip(np.linalg.norm(e_rot, axis=-1), 0.0, 1.0))
+        it = min(it, iterations)
         return IKResult(flat_q.reshape(shape + (self.chain.n,)), pos_err.reshape(shape),
                         rot_err.reshape(shape), it)

@@ -30,6 +30,7 @@ import pinocchio as pin
 from contact_path_teach.arms import ArmSpec, load_arm
 from contact_path_teach.core.errors import ModelError
 from contact_path_teach.core.kinematics import SerialChain, ToolDownIK
+from contact_path_teach.description import mujoco_urdf
 
 __all__ = ['ArmModel', 'LinkSegment', 'TOOL_DOWN']
 
@@ -90,8 +91,10 @@ class ArmModel:
         if model.existFrame('held_object'):
             held = spec.held_center + 0.5 * spec.held_size[2]
         self._setup(model, spec, source, spec.hand_frame, held)
+        # meshes as package:// URIs need the arm's package root (the nodes get the text only)
+        geometry_text = text if spec.urdf_root is None else mujoco_urdf(spec, text)
         self.collision_geometry = _collision_geometry(
-            lambda: pin.buildGeomFromUrdfString(model, text, pin.GeometryType.COLLISION))
+            lambda: pin.buildGeomFromUrdfString(model, geometry_text, pin.GeometryType.COLLISION))
         return self
 
     def _setup(self, model: pin.Model, spec: ArmSpec, source: str, hand_site: str,
@@ -242,23 +245,27 @@ class ArmModel:
         return self._ik_numeric(x, q_ref)
 
     def ik_from(self, x: np.ndarray, q_guess: np.ndarray, iterations: int = 8,
-                tolerance: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+                tolerance: float | None = None, null_space: bool = True
+                ) -> tuple[np.ndarray, np.ndarray]:
         """Numeric IK of points (..., 3) from per-point guesses (..., n): (q, excess).
 
         The closed-form arm ignores the guesses. ``excess`` is the hand position error left
-        beyond IK_REACHED [m], negative (-0.1) where the point is reached.
+        beyond IK_REACHED or ``tolerance`` [m], negative (-0.1) where the point is reached.
+        ``null_space=False``: no pull toward home (the posture stays the guesses').
         """
         if self.spec.ik == 'closed_form':
             return self._ik_closed_form(x, None)
         ik = self.numeric_ik
+        saved = ik.tolerance, ik.null_gain
         if tolerance is not None:
-            saved, ik.tolerance = ik.tolerance, tolerance
+            ik.tolerance = tolerance
+        if not null_space:
+            ik.null_gain = 0.0
         try:
             res = ik.solve(x, q_guess, iterations)
         finally:
-            if tolerance is not None:
-                ik.tolerance = saved
-        return res.q, _excess(res.position_error)
+            ik.tolerance, ik.null_gain = saved
+        return res.q, _excess(res.position_error, max(IK_REACHED, tolerance or 0.0))
 
     def _ik_numeric(self, x: np.ndarray, q_ref: np.ndarray | None
                     ) -> tuple[np.ndarray, np.ndarray]:
@@ -355,9 +362,10 @@ class ArmModel:
         return np.all((q >= self.lower + margin) & (q <= self.upper - margin), axis=-1)
 
 
-def _excess(position_error: np.ndarray) -> np.ndarray:
-    """Numeric IK's reach excess: the error left where not reached, -0.1 m where reached."""
-    return np.where(position_error > IK_REACHED, position_error, -0.1)
+def _excess(position_error: np.ndarray, reached: float = IK_REACHED) -> np.ndarray:
+    """Numeric IK's reach excess: the error left where not reached (farther than ``reached``
+    [m]), -0.1 m where reached."""
+    return np.where(position_error > reached, position_error, -0.1)
 
 
 def _interp_rows(t: np.ndarray, knots: np.ndarray, values: np.ndarray) -> np.ndarray:

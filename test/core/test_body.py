@@ -200,3 +200,23 @@ def test_urdf_description_gives_the_same_body():
         np.testing.assert_allclose(urdf.radii, mjcf.radii, atol=1e-12)
         for x, y in zip(urdf.segments(q), mjcf.segments(q)):
             np.testing.assert_allclose(x, y, atol=1e-9)
+
+
+@pytest.mark.parametrize('arm_name', ['ur5', 'panda'])
+def test_robot_description_text_alone_gives_the_body_of_a_urdf_arm(arm_name):
+    """A node has only the robot_description text, its meshes as package:// URIs: the body
+    built from it is the in-process one (the meshes found through the arm file's package)."""
+    from contact_path_teach.arms import load_arm
+    from contact_path_teach.scenarios import parse_scenario
+    from contact_path_teach.sim.scene import robot_description_urdf, scenario_arm
+    spec = load_arm(arm_name)
+    text = robot_description_urdf(spec, True)
+    assert 'package://' in text
+    node = ArmBody(ArmModel.from_urdf(text, spec, 'robot_description'))
+    local = ArmBody(scenario_arm(parse_scenario(
+        {'name': 'x', 'arm': arm_name, 'holds_object': True,
+         'waypoints': [[0.4, -0.2, 0.3], [0.4, 0.2, 0.3]]})))
+    assert len(node.capsules) == len(local.capsules) > spec.n_joints
+    q = np.random.default_rng(3).uniform(-1.0, 1.0, (3, spec.n_joints))
+    for x, y in zip(node.segments(q), local.segments(q)):
+        np.testing.assert_allclose(x, y, atol=1e-12)

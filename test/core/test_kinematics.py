@@ -89,3 +89,30 @@ def test_unreachable_point_reports_its_excess(model):
     q, excess = model.ik_tool_down(far)
     assert excess > 0.4                       # the hand stays at least 0.4 m short of it
     assert np.all(model.within_limits(q))     # and the joints inside their limits
+
+
+def test_chord_steps_solve_points_near_the_path_they_start_from(model):
+    """The search's IK (PathObjective.ik): from a first-order guess off a solved path, three
+    chord steps with that path's matrix put the hand on points 1 cm away to the micrometre,
+    with the tool down, and a 6-joint arm lands on the solution damped least squares finds
+    (to 1e-4 rad: the orientation counts 0.1 m per rad in the error both stop on)."""
+    ik = model.numeric_ik
+    angles = np.linspace(-0.8, 0.8, 26)
+    x0 = np.column_stack([0.45 * np.cos(angles), 0.45 * np.sin(angles), np.full(26, 0.3)])
+    q0 = model.ik_tool_down(x0, model.ik_tool_down(x0[0])[0])[0]
+    hand, pinv = ik.first_order(q0)
+    np.testing.assert_allclose(hand, x0, atol=1e-4)
+    x = x0 + np.random.default_rng(4).normal(scale=0.01, size=(5, 26, 3))
+    guess = q0 + np.einsum('kij,bkj->bki', pinv[..., :3], x - hand)
+    q, err = ik.chord(x, guess, pinv, 3)
+    assert err.max() < 1e-5
+    _, _, (_, _, reached, rot) = ik.errors(q, x)
+    np.testing.assert_allclose(reached, x, atol=1e-5)
+    np.testing.assert_allclose(rot, np.broadcast_to(ik.rotation, rot.shape), atol=1e-4)
+    if model.nq == 6:
+        saved, ik.tolerance = ik.tolerance, 1e-9
+        try:
+            ref = ik.solve(x, guess, 30).q
+        finally:
+            ik.tolerance = saved
+        np.testing.assert_allclose(q, ref, atol=1e-4)

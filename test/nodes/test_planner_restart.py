@@ -24,8 +24,8 @@ from contact_path_teach.scenarios import load_scenario
 
 pytest.importorskip('contact_path_teach_msgs.msg')
 
-# needs 2 corrections with the default settings (README, Table 3: pattern05 joint)
-SCENARIO = REPO / 'config' / 'scenarios' / 'pattern05.yaml'
+# needs 2 corrections with the default settings (README, Table 3: pattern09 joint)
+SCENARIO = REPO / 'config' / 'scenarios' / 'pattern09.yaml'
 RESPAWN_DELAY_S = 12.0          # contact 2 comes about 4 s after contact 1 here
 
 
@@ -48,7 +48,7 @@ def _state(path: Path) -> dict | None:
 def killed_session(tmp_path_factory):
     """(report of a session whose planner was SIGKILLed after contact 1, kill info, folder)."""
     if not SCENARIO.is_file():
-        pytest.skip('pattern05 not in this checkout')
+        pytest.skip('pattern09 not in this checkout')
     out = tmp_path_factory.mktemp('planner_restart') / 'session'
     log = out.parent / 'session.log'
     state_file = out / 'state' / 'planner_state.json'
