@@ -417,7 +417,8 @@ class PathObjective:
         search starts from (``anchor``) is solved along its length from q_start
         (ArmModel.ik_tool_down); every other path starts its iterations from that joint path
         at the same spline parameter, moved to first order toward its own points, so each
-        stays on the branch at the cost of two or three iterations.
+        stays on the branch at the cost of two or three iterations (damped least squares for
+        6 joints, chord steps for more).
         """
         if self.arm.spec.ik == 'closed_form':
             return self.arm.ik_tool_down(xq, self.q_start)
@@ -433,10 +434,15 @@ class PathObjective:
         pinv = self._ik_anchor['map'][rows]
         dx = xq - self._ik_anchor['x'][rows]
         guess = anchor[rows] + np.einsum('kij,...kj->...ki', pinv[..., :3], dx)
-        # chord steps with the anchor's matrix; the points they leave unsolved (far from the
-        # anchor) get damped least squares. Neither moves in the null space: a 7-joint arm's
-        # posture continues the anchor's (which the follower's path IK resolves)
-        q, err = self.arm.numeric_ik.chord(xq, guess, pinv, CHORD_ITERATIONS)
+        if not self.arm.numeric_ik.null_gain:
+            return self.arm.ik_from(xq, guess, iterations=8, tolerance=IK_SEARCH_TOLERANCE)
+        # more than 6 joints: damped least squares needs the null-space pull spent, a second
+        # solve per point and several iterations more; chord steps with the anchor's matrix
+        # instead (one FK each), damped least squares without the pull for the points they
+        # leave. Neither moves in the null space: the posture continues the anchor's (which
+        # the follower's path IK resolves)
+        q, err = self.arm.numeric_ik.chord(xq, guess, pinv, CHORD_ITERATIONS,
+                                            IK_SEARCH_TOLERANCE)
         far = err >= IK_SEARCH_TOLERANCE
         excess = np.full(err.shape, -0.1)
         if far.any():

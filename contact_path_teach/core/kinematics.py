@@ -188,21 +188,23 @@ class ToolDownIK:
         pinv = jt @ np.linalg.inv(jac @ jt + np.eye(6) * self.damping ** 2)
         return hand, pinv
 
-    def chord(self, x: np.ndarray, q0: np.ndarray, pinv: np.ndarray, iterations: int = 3
-              ) -> tuple[np.ndarray, np.ndarray]:
+    def chord(self, x: np.ndarray, q0: np.ndarray, pinv: np.ndarray, iterations: int = 3,
+              tolerance: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Newton steps with a fixed matrix (the chord method): q += pinv e(q), ``pinv``
         (..., n, 6) from ``first_order`` at nearby joints. An iteration costs one FK, against
         FK, Jacobian and a 6x6 solve per point for ``solve``; it converges where the Jacobian
         changes little between q0 and the solution (a search's candidates near the path it
         started from). Moves stay in the row space of that Jacobian (no null-space motion).
-        Returns (q, task error norm [m] per point)."""
+        Stops early once every point is within ``tolerance``. Returns (q, task error norm [m]
+        per point)."""
         q = np.array(q0, float)
         for it in range(iterations + 1):
             err, _, _ = self.errors(q, x)
-            if it == iterations:
+            norm = np.linalg.norm(err, axis=-1)
+            if it == iterations or np.all(norm < tolerance):
                 break
             q = np.clip(q + np.einsum('...ij,...j->...i', pinv, err), self.lower, self.upper)
-        return q, np.linalg.norm(err, axis=-1)
+        return q, norm
 
     def solve(self, x: np.ndarray, q0: np.ndarray, iterations: int = 30) -> IKResult:
         """IK for hand points (..., 3) from initial guesses (..., n) (broadcast)."""

@@ -1,7 +1,7 @@
-# The upper arm leans into a block in front of it while the hand sweeps sideways far out. (designed for the panda by tools/design_arm_patterns.py)
+# Two obstacles: a box for the hand, then a block in front of the upper arm. (designed for the panda by tools/design_arm_patterns.py)
 name: pattern09
-description: The upper arm leans into a block in front of it while the hand sweeps
-  sideways far out. (designed for the panda by tools/design_arm_patterns.py)
+description: 'Two obstacles: a box for the hand, then a block in front of the upper arm.
+  (designed for the panda by tools/design_arm_patterns.py)'
 arm: panda
 holds_object: false
 waypoints:
