@@ -25,4 +25,4 @@ sim:
   kp: [600.0, 600.0, 600.0, 600.0, 150.0, 150.0, 50.0]
   kd: [40.0, 40.0, 40.0, 40.0, 8.0, 8.0, 3.0]
   thresholds: [0.5, 0.5, 0.5, 0.5, 0.4, 0.3, 0.4]           # calibrate: 2 x free-motion max, realistic noise
-  impact_force_per_speed: 1200.0
+  impact_force_per_speed: 1350.0  # worst peak force per hand speed on its patterns [N s/m]: 67.3 N at 0.05 m/s (pattern09, upper arm)

@@ -23,4 +23,4 @@ sim:                                          # overrides of config/teaching.yam
   # contact-path-teach calibrate --arm ur5: 2x the largest free-motion |tau_c| at realistic
   # noise along the ten patterns (0.41 1.48 1.01 0.30 0.17 0.14 N m); 0 false contacts at 2x
   thresholds: [0.9, 3.0, 2.1, 0.6, 0.4, 0.3]
-  impact_force_per_speed: 1200.0
+  impact_force_per_speed: 1300.0  # worst peak force per hand speed on its patterns [N s/m]: 64.8 N at 0.05 m/s (pattern05, upper arm)
