@@ -33,11 +33,23 @@ from contact_path_teach.profiles import EXTENSIONS, settings, write_params  # no
 DEFAULT_SETS = ('patterns', 'gen:1:60', 'gen:2:60')
 
 
+def _with_dependents(name: str) -> set[str]:
+    """``name`` and every extension that works through it (taking it away takes them too:
+    ``settings`` would switch it on again for them)."""
+    out = {name}
+    while True:
+        more = {e.name for e in EXTENSIONS if set(e.needs) & out} - out
+        if not more:
+            return out
+        out |= more
+
+
 def configurations() -> list[tuple[str, list[str]]]:
     """(label, extensions on) in table order."""
     every = [e.name for e in EXTENSIONS]
     out = [('default', every)]
-    out += [(f'default - {e.name}', [n for n in every if n != e.name]) for e in EXTENSIONS]
+    out += [(f'default - {e.name}', [n for n in every if n not in _with_dependents(e.name)])
+            for e in EXTENSIONS]
     out.append(('paper', []))
     out += [(f'paper + {e.name}', [e.name]) for e in EXTENSIONS]
     return out

@@ -44,6 +44,7 @@ import numpy as np
 
 from contact_path_teach.core.contact import ContactDetector, ContactTorque
 from contact_path_teach.core.trajectory import path_trajectory, retime
+from contact_path_teach.arms import load_arm
 from contact_path_teach.runner import load_params, run_session
 from contact_path_teach.scenarios import Scenario, load_scenario, parse_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator, SimParams
@@ -131,6 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     t_wall = time.perf_counter()
     _, base = load_params()
+    base = base.for_arm(load_arm())           # the reference arm's gains, thresholds, impact
     scenarios = [load_scenario(p) for p in sorted(Path(args.scenarios).glob('*.yaml'))]
     per_pattern_s = args.hours * 3600.0 / len(scenarios)
     results: dict = {'hand_speed_mps': base.hand_speed, 'hours_per_level': args.hours,
