@@ -42,9 +42,9 @@ import time
 
 import numpy as np
 
+from contact_path_teach.arms import load_arm
 from contact_path_teach.core.contact import ContactDetector, ContactTorque
 from contact_path_teach.core.trajectory import path_trajectory, retime
-from contact_path_teach.arms import load_arm
 from contact_path_teach.runner import load_params, run_session
 from contact_path_teach.scenarios import Scenario, load_scenario, parse_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator, SimParams
