@@ -430,33 +430,6 @@ def _balls(body: ArmBody, caps: np.ndarray, frames: tuple, push: np.ndarray | No
                              float(speed[k] / max(na, nb)) if weigh_by_speed else 1.0)
                 for k in range(pieces + 1) if speed[k] >= slow * max(na, nb)]
     return out
-    for c in caps:
-        da, db = moves[c]
-        na, nb = float(np.linalg.norm(da)), float(np.linalg.norm(db))
-        if max(na, nb) < 0.1 * most:          # turns in place (link 1 about its axis)
-            continue
-        ua = da / na if na >= 0.25 * max(na, nb) else db / nb
-        ub = db / nb if nb >= 0.25 * max(na, nb) else da / na
-        if push is not None:
-            axis = b_c[c] - a_c[c]
-            length = float(np.linalg.norm(axis))
-            side = push - (push @ axis) * axis / length ** 2 if length > 1e-9 else push
-            if np.linalg.norm(side) > 0.3:    # not a push on an end cap along the axis
-                ua = ub = side / np.linalg.norm(side)
-            else:
-                ua = ub = push
-        offset = body.radii[c] + radius
-        a, b = a_c[c] + offset * ua, b_c[c] + offset * ub
-        pieces = max(1, int(np.ceil(np.linalg.norm(b - a) / piece)))
-        u = np.linspace(0.0, 1.0, pieces + 1)
-        centres = a + u[:, None] * (b - a)
-        # how far each point moves: one near the axis the link turns about barely moves
-        # toward anything, and every path turning that joint sweeps it
-        speed = np.linalg.norm(da[None] + u[:, None] * (db - da)[None], axis=1)
-        out += [BodyObstacle(centres[k], radius, index,
-                             float(speed[k] / max(na, nb)) if weigh_by_speed else 1.0)
-                for k in range(pieces + 1) if speed[k] >= slow * max(na, nb)]
-    return out
 
 
 def contact_surface(body: ArmBody, theta: np.ndarray, part: str, link_index: int,
