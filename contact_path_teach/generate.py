@@ -103,14 +103,22 @@ def _obstacle_at(sim: ArmSimulator, points: np.ndarray, kind: str,
             'size': [float(size[0] / 2), float(size[2])]}
 
 
-def _witnesses(points: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]:
-    """Detours of the via point, in a random order: sideways, up, radially out or in."""
+def detour_axes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors a witness detour of a taught path moves its via points along: sideways
+    (horizontal, normal to start -> goal) and radially (from the base axis through the first
+    via point)."""
     tangent = points[-1] - points[0]
     tangent /= np.linalg.norm(tangent)
     side = np.cross(tangent, [0.0, 0.0, 1.0])
     side /= np.linalg.norm(side)
     radial = np.array([points[1][0], points[1][1], 0.0])
     radial /= np.linalg.norm(radial)
+    return side, radial
+
+
+def _witnesses(points: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]:
+    """Detours of the via point, in a random order: sideways, up, radially out or in."""
+    side, radial = detour_axes(points)
     directions = [side, -side, np.array([0.0, 0.0, 1.0]), radial, -radial]
     order = rng.permutation(len(directions))
     return [points[1:-1] + rng.uniform(0.12, 0.25) * directions[i] for i in order]

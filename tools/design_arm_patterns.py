@@ -23,7 +23,7 @@ import yaml
 
 from contact_path_teach.arms import load_arm
 from contact_path_teach.core.path import sample_spline
-from contact_path_teach.generate import CLEARANCE, expectation, first_parts
+from contact_path_teach.generate import CLEARANCE, detour_axes, expectation, first_parts
 from contact_path_teach.scenarios import load_scenario, parse_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator
 from contact_path_teach.sim.sweep import sweep_path
@@ -110,12 +110,7 @@ def _moved_obstacle(obstacle: dict, scale: float, dz: float, lower: float = 0.0)
 
 
 def _witness(sim: ArmSimulator, points: np.ndarray) -> np.ndarray | None:
-    tangent = points[-1] - points[0]
-    tangent /= np.linalg.norm(tangent)
-    side = np.cross(tangent, [0.0, 0.0, 1.0])
-    side /= np.linalg.norm(side)
-    radial = np.array([points[1][0], points[1][1], 0.0])
-    radial /= np.linalg.norm(radial)
+    side, radial = detour_axes(points)
     up = np.array([0.0, 0.0, 1.0])
     directions = (side, -side, up, radial, -radial, -up, (radial - up) / np.sqrt(2.0),
                   (-radial + up) / np.sqrt(2.0))
