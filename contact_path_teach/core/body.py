@@ -260,8 +260,10 @@ def segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndar
     return np.linalg.norm(c1 - c2, axis=-1)
 
 
-def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distances of (P, 3) points from segments [a, b] of shape (..., 3): (..., P).
+def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray,
+                           squared: bool = False) -> np.ndarray:
+    """Distances of (P, 3) points from segments [a, b] of shape (..., 3): (..., P), or their
+    squares (``squared``: for a minimum over many segments, one square root after it).
 
     Two matrix products carry the batch (|a - p|^2 = |a|^2 - 2 a.p + |p|^2), so many
     segments against a few points cost about one pass over the segments.
@@ -276,8 +278,8 @@ def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> 
     pp = np.einsum('ij,ij->i', points, points)
     t = np.clip((pd - ad) / dd, 0.0, 1.0)
     # |a + t d - p|^2 = |a - p|^2 + 2 t d.(a - p) + t^2 |d|^2
-    sq = aa - 2.0 * ap + pp + 2.0 * t * (ad - pd) + t * t * dd
-    return np.sqrt(np.maximum(sq, 0.0))
+    sq = np.maximum(aa - 2.0 * ap + pp + 2.0 * t * (ad - pd) + t * t * dd, 0.0)
+    return sq if squared else np.sqrt(sq)
 
 
 @dataclass(frozen=True)
@@ -320,8 +322,7 @@ def followed_joint_path(arm: ArmModel, points: np.ndarray, q_start: np.ndarray |
     from contact_path_teach.core.path import sample_spline
     coarse = sample_spline(points, 101)
     length = float(np.sum(np.linalg.norm(np.diff(coarse, axis=0), axis=1)))
-    dense = sample_spline(points, max(21, int(length / spacing) + 1))
-    q, _ = arm.ik_tool_down(dense, q_start)
+    dense, q, _ = arm.ik_spline(points, max(21, int(length / spacing) + 1), q_start)
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
     return q, s
 

@@ -30,11 +30,16 @@ __all__ = ['CostContact', 'CostParams', 'METHODS', 'PathObjective', 'g1_window',
 
 METHODS = ('joint', 'hand')   # 'joint': with g1^theta; 'hand': the paper's "without"
 BOOL_FIELDS = ('free_space', 'push_direction')
-# numeric IK inside the search: a point counts as solved this close [m] (a tenth of a mm moves
-# g1^theta by about 1e-3 of sigma_theta)
-IK_SEARCH_TOLERANCE = 1e-4
+# numeric IK inside the search: a point counts as solved this close [m] (a mm moves g1^theta by
+# about 1e-2 of sigma_theta, and is a sixth of the search's smallest step; the path the arm then
+# follows is solved to 1e-5 m by ArmModel.ik_spline)
+IK_SEARCH_TOLERANCE = 1e-3
 # chord iterations before damped least squares takes the points still unsolved
 CHORD_ITERATIONS = 3
+# full-resolution scores PathObjective remembers (its start, result and the last compared)
+SCORED_PATHS = 8
+# numeric IK inside the search: solved paths kept as warm starts for the next (beside the anchor)
+IK_SOURCES = 64
 
 
 @dataclass
@@ -291,6 +296,9 @@ class PathObjective:
         # numeric IK: the joint path of the first path scored (the one the search starts
         # from), shared with coarse() copies; every later path starts its IK from it
         self._ik_anchor: dict[str, np.ndarray] = {}
+        self._scored: dict[bytes, dict[str, np.floating]] = {}   # full L of recent paths
+        # numeric IK warm starts by sampling: [points, joints, hand, pinv] of solved paths
+        self._ik_sources: dict[int, list[list]] = {}
 
     def coarse(self, n_samples: int) -> 'PathObjective':
         """The same L on ``n_samples`` evaluation points instead of N_q, for a search to
@@ -313,10 +321,28 @@ class PathObjective:
         return unpack_via(v, self.start, self.goal)
 
     def term_batch(self, v: np.ndarray) -> dict[str, np.ndarray]:
-        """Each term G1..G5 and L for a (B, D) batch, each (B,)."""
-        p = self.params
+        """Each term G1..G5 and L for a (B, D) batch, each (B,).
+
+        On all N_q points, the last few paths scored are remembered: an optimiser's start and
+        result are scored again by its caller (a numeric arm's path costs milliseconds).
+        """
         v = np.atleast_2d(np.asarray(v, float))
         self._counter.evaluations += v.shape[0]
+        if self.n_samples != self.params.n_q:
+            return self._term_batch(v)
+        keys = [row.tobytes() for row in v]
+        todo = [i for i, k in enumerate(keys) if k not in self._scored]
+        if todo:
+            fresh = self._term_batch(v[todo])
+            for j, i in enumerate(todo):
+                self._scored[keys[i]] = {name: val[j] for name, val in fresh.items()}
+            while len(self._scored) > SCORED_PATHS:
+                self._scored.pop(next(iter(self._scored)))
+        rows = [self._scored[k] for k in keys]
+        return {name: np.array([r[name] for r in rows]) for name in rows[0]}
+
+    def _term_batch(self, v: np.ndarray) -> dict[str, np.ndarray]:
+        p = self.params
         pts = self.points(v)                                      # (B, N, 3)
         xq = sample_spline(pts, self.n_samples)                   # (B, Nq, 3)
         need_ik = bool(self.joint_contacts) or p.alpha_limits > 0 or bool(self.obstacles) \
@@ -373,8 +399,10 @@ class PathObjective:
         a, b = self.body.segments(theta_q)                          # (B, K, C, 3)
         total = np.zeros(theta_q.shape[0])
         if self.obstacles:
-            d = point_segment_distance(self._obs_c, a, b)           # (B, K, C, O)
-            clear = np.min(d - self.body.radii[:, None], axis=(1, 2)) - self._obs_r
+            # nearest sample of each capsule first (B, C, O): one square root per capsule
+            d = np.sqrt(np.min(point_segment_distance(self._obs_c, a, b, squared=True),
+                               axis=1))
+            clear = np.min(d - self.body.radii[:, None], axis=1) - self._obs_r
             total = total + expit(-self.params.a_body * clear) @ self._obs_p
         if self.surfaces:
             ends = np.stack([a, b], axis=-2)                        # (B, K, C, 2, 3)
@@ -415,40 +443,60 @@ class PathObjective:
 
         Closed form: the branch continuous along each path from q_start. Numeric: the path the
         search starts from (``anchor``) is solved along its length from q_start
-        (ArmModel.ik_tool_down); every other path starts its iterations from that joint path
-        at the same spline parameter, moved to first order toward its own points, so each
-        stays on the branch at the cost of two or three iterations (damped least squares for
-        6 joints, chord steps for more).
+        (ArmModel.ik_spline); every other path starts its iterations from the nearest path
+        already solved at this sampling (the anchor, or one of the last ``IK_SOURCES`` the
+        search scored: its candidates lie a step or two from those), at the same spline
+        parameter and moved to first order toward its own points, so each stays on the branch
+        at the cost of one to three iterations (damped least squares for 6 joints, chord steps
+        with the source's matrix for more).
         """
         if self.arm.spec.ik == 'closed_form':
             return self.arm.ik_tool_down(xq, self.q_start)
+        ik = self.arm.numeric_ik
         anchor = self._ik_anchor.get('q')
         if anchor is None:
-            ref = sample_spline(self.points(self.v_anchor), self.params.n_q)
-            anchor = self.arm.ik_tool_down(ref, self.q_start)[0]
+            anchor = self.arm.ik_spline(self.points(self.v_anchor), self.params.n_q,
+                                        self.q_start)[1]
             self._ik_anchor['q'] = anchor
-            self._ik_anchor['x'], self._ik_anchor['map'] = \
-                self.arm.numeric_ik.first_order(anchor)
+            self._ik_anchor['x'], self._ik_anchor['map'] = ik.first_order(anchor)
         k = xq.shape[-2]
-        rows = np.rint(np.linspace(0.0, anchor.shape[0] - 1, k)).astype(int)
-        pinv = self._ik_anchor['map'][rows]
-        dx = xq - self._ik_anchor['x'][rows]
-        guess = anchor[rows] + np.einsum('kij,...kj->...ki', pinv[..., :3], dx)
-        if not self.arm.numeric_ik.null_gain:
-            return self.arm.ik_from(xq, guess, iterations=8, tolerance=IK_SEARCH_TOLERANCE)
-        # more than 6 joints: damped least squares needs the null-space pull spent, a second
-        # solve per point and several iterations more; chord steps with the anchor's matrix
-        # instead (one FK each), damped least squares without the pull for the points they
-        # leave. Neither moves in the null space: the posture continues the anchor's (which
-        # the follower's path IK resolves)
-        q, err = self.arm.numeric_ik.chord(xq, guess, pinv, CHORD_ITERATIONS,
-                                            IK_SEARCH_TOLERANCE)
-        far = err >= IK_SEARCH_TOLERANCE
-        excess = np.full(err.shape, -0.1)
-        if far.any():
-            q[far], excess[far] = self.arm.ik_from(xq[far], q[far], iterations=8,
-                                                   tolerance=IK_SEARCH_TOLERANCE,
-                                                   null_space=False)
+        pool = self._ik_sources.get(k)
+        if pool is None:
+            rows = np.rint(np.linspace(0.0, anchor.shape[0] - 1, k)).astype(int)
+            hand = self._ik_anchor['x'][rows]
+            pool = self._ik_sources[k] = [[hand, anchor[rows], hand,
+                                           self._ik_anchor['map'][rows]]]
+        # nearest source of each path, by mean squared distance of the samples
+        src_x = np.array([entry[0] for entry in pool])                      # (S, K, 3)
+        gap = np.einsum('bskd,bskd->bs', xq[:, None] - src_x, xq[:, None] - src_x)
+        used, which = np.unique(np.argmin(gap, axis=1), return_inverse=True)
+        new = [int(i) for i in used if pool[i][3] is None]
+        if new:
+            hand, pinv = ik.first_order(np.array([pool[i][1] for i in new]))
+            for j, i in enumerate(new):
+                pool[i][2], pool[i][3] = hand[j], pinv[j]
+        q_src, hand, pinv = (np.array([pool[i][f] for i in used])[which] for f in (1, 2, 3))
+        guess = q_src + np.einsum('...kij,...kj->...ki', pinv[..., :3], xq - hand)
+        if not ik.null_gain:
+            q, excess = self.arm.ik_from(xq, guess, iterations=8,
+                                         tolerance=IK_SEARCH_TOLERANCE)
+        else:
+            # more than 6 joints: damped least squares needs the null-space pull spent, a
+            # second solve per point and several iterations more; chord steps with the
+            # source's matrix instead (one FK each), damped least squares without the pull
+            # for the points they leave. Neither moves in the null space: the posture
+            # continues the anchor's (which the follower's path IK resolves)
+            q, err = ik.chord(xq, guess, pinv, CHORD_ITERATIONS, IK_SEARCH_TOLERANCE)
+            far = err >= IK_SEARCH_TOLERANCE
+            excess = np.full(err.shape, -0.1)
+            if far.any():
+                q[far], excess[far] = self.arm.ik_from(xq[far], q[far], iterations=8,
+                                                       tolerance=IK_SEARCH_TOLERANCE,
+                                                       null_space=False)
+        # the paths solved everywhere become sources for the next batch
+        solved = np.flatnonzero(np.all(excess < 0, axis=-1))
+        pool[1:] = (pool[1:] + [[xq[b].copy(), q[b].copy(), None, None] for b in solved]
+                    )[len(pool) - 1 + len(solved) - IK_SOURCES:]
         return q, excess
 
     @property
@@ -460,6 +508,8 @@ class PathObjective:
         """Anchors the numeric IK on the path of ``v`` (the path the search starts from)."""
         self._ik_anchor.clear()
         self._ik_anchor['v'] = np.asarray(v, float).copy()
+        self._scored.clear()
+        self._ik_sources.clear()
 
     def batch(self, v: np.ndarray) -> np.ndarray:
         return self.term_batch(v)['L']

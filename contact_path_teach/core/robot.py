@@ -20,6 +20,7 @@ theta^q = IK(x^q) for every evaluation point of every candidate path):
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 import xml.etree.ElementTree as ET
@@ -44,6 +45,8 @@ IK_REACHED = 1e-4
 BRANCH_JUMP = 0.05
 # null-space pull per iteration in sequential continuation (4 iterations a sample)
 SEQUENTIAL_NULL_GAIN = 0.005
+# numeric IK: splines whose joint paths are kept to warm-start the next solve of the same one
+SPLINE_CACHE = 8
 
 
 @dataclass(frozen=True)
@@ -133,6 +136,8 @@ class ArmModel:
         self._read_geometry(source)
         self.numeric_ik = ToolDownIK(self.chain, self.tool_down, self.lower, self.upper,
                                      self.home)
+        # numeric IK of whole splines, by control points and start: (u, q, warm-startable)
+        self._spline_ik: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, bool]] = OrderedDict()
 
     # --- model structure -------------------------------------------------------------------
     def _body_frame(self, joint_id: int) -> int:
@@ -244,6 +249,39 @@ class ArmModel:
             return self._ik_closed_form(x, q_ref)
         return self._ik_numeric(x, q_ref)
 
+    def ik_spline(self, points: np.ndarray, n_samples: int, q_ref: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``ik_tool_down`` of ``n_samples`` points of the spline through ``points``
+        (path.sample_spline): (x (n_samples, 3), q (n_samples, n), reach_excess).
+
+        The same path is solved again and again at other samplings (the follower's timing, the
+        feasibility check, the planner's contact obstacles, free sweep and search anchor). On a
+        numeric arm the last ``SPLINE_CACHE`` paths are kept, and a path already solved from
+        the same start is solved from its joints at the same spline parameters: a few
+        iterations instead of forty, converging to the same branch (the continuity check of
+        ``ik_tool_down`` still decides, else it is solved from scratch).
+        """
+        from contact_path_teach.core.path import sample_spline
+        points = np.ascontiguousarray(points, dtype=float)
+        x = sample_spline(points, n_samples)
+        if self.spec.ik == 'closed_form':
+            return (x,) + self._ik_closed_form(x, q_ref)
+        key = (points.tobytes(), None if q_ref is None else np.asarray(q_ref, float).tobytes())
+        u = np.linspace(0.0, 1.0, n_samples)
+        known = self._spline_ik.get(key)
+        if known is not None and known[2]:
+            self._spline_ik.move_to_end(key)
+            guess = _interp_rows(u, known[0], known[1])
+            res = self.numeric_ik.solve(x, guess, 40)
+            if _continuous(res.q, x) and np.all(res.position_error <= IK_REACHED):
+                return x, res.q, _excess(res.position_error)
+        q, excess, plain = self._ik_numeric(x, q_ref, report_mode=True)
+        # warm starts converge where the pull is spent: not onto a sequential solution
+        self._spline_ik[key] = (u, q.copy(), plain and bool(np.all(excess < 0)))
+        if len(self._spline_ik) > SPLINE_CACHE:
+            self._spline_ik.popitem(last=False)
+        return x, q, excess
+
     def ik_from(self, x: np.ndarray, q_guess: np.ndarray, iterations: int = 8,
                 tolerance: float | None = None, null_space: bool = True
                 ) -> tuple[np.ndarray, np.ndarray]:
@@ -267,13 +305,20 @@ class ArmModel:
             ik.tolerance, ik.null_gain = saved
         return res.q, _excess(res.position_error, max(IK_REACHED, tolerance or 0.0))
 
-    def _ik_numeric(self, x: np.ndarray, q_ref: np.ndarray | None
-                    ) -> tuple[np.ndarray, np.ndarray]:
+    def _ik_numeric(self, x: np.ndarray, q_ref: np.ndarray | None, report_mode: bool = False
+                    ) -> tuple[np.ndarray, ...]:
+        """(q, excess), and with ``report_mode`` whether the path came from the batch solves
+        (False: from the sequential self-motion, ``_ik_sequential``)."""
         x = np.asarray(x, float)
         seed = self.home if q_ref is None else np.asarray(q_ref, float)
         if x.ndim == 1:
             res = self.numeric_ik.solve(x, seed, 60)
-            return res.q, _excess(res.position_error)
+            return (res.q, _excess(res.position_error)) + ((True,) if report_mode else ())
+        q, excess, plain = self._ik_numeric_path(x, seed)
+        return (q, excess, plain) if report_mode else (q, excess)
+
+    def _ik_numeric_path(self, x: np.ndarray, seed: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray, bool]:
         # all samples at once from the seed; where that leaves the path discontinuous (a
         # branch change between neighbours), continuation along it instead: every
         # ``stride``-th sample in turn from the one before, then all from the joint-space
@@ -285,7 +330,7 @@ class ArmModel:
         step = np.max(seg, axis=-1) if x.shape[-2] > 1 else np.zeros(x.shape[:-2])
         # a continuous branch moves the joints by at most a few rad per m of hand motion
         if np.all(jump <= BRANCH_JUMP + 8.0 * step):
-            return res.q, _excess(res.position_error)
+            return res.q, _excess(res.position_error), True
         k = x.shape[-2]
         stride = max(1, int(np.ceil(k / 12)))
         anchors = list(range(0, k, stride))
@@ -302,12 +347,12 @@ class ArmModel:
         res = self.numeric_ik.solve(x, guess, 30)
         jump = np.max(np.abs(np.diff(res.q, axis=-2)), axis=(-2, -1))
         if np.all(jump <= BRANCH_JUMP + 8.0 * step) or self.numeric_ik.null_gain == 0.0:
-            return res.q, _excess(res.position_error)
+            return res.q, _excess(res.position_error), True
         # still a jump: the redundancy resolution's optimum itself jumps (the posture the
         # pull converges to switches sides, measured on the Panda: joint 1 by 0.8 rad within
         # 2 mm of hand motion). Follow the self-motion instead, sample by sample from the one
         # before, with a weak pull toward home (2 % per sample at most)
-        return self._ik_sequential(x, res.q[..., 0, :])
+        return self._ik_sequential(x, res.q[..., 0, :]) + (False,)
 
     def _ik_sequential(self, x: np.ndarray, q_first: np.ndarray
                        ) -> tuple[np.ndarray, np.ndarray]:
@@ -360,6 +405,16 @@ class ArmModel:
     def within_limits(self, q: np.ndarray, margin: float = 0.0) -> np.ndarray:
         q = np.asarray(q, float)
         return np.all((q >= self.lower + margin) & (q <= self.upper - margin), axis=-1)
+
+
+def _continuous(q: np.ndarray, x: np.ndarray) -> bool:
+    """No branch change along a (K, n) joint path of hand points (K, 3) (as ``_ik_numeric``
+    judges it)."""
+    if q.shape[-2] < 2:
+        return True
+    jump = np.max(np.abs(np.diff(q, axis=-2)))
+    step = np.max(np.linalg.norm(np.diff(x, axis=-2), axis=-1))
+    return bool(jump <= BRANCH_JUMP + 8.0 * step)
 
 
 def _excess(position_error: np.ndarray, reached: float = IK_REACHED) -> np.ndarray:

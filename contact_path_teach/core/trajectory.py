@@ -76,8 +76,8 @@ def path_trajectory(arm: ArmModel, points: np.ndarray, speed: float, dt: float,
     """
     coarse = sample_spline(points, 101)
     length = float(np.sum(np.linalg.norm(np.diff(coarse, axis=0), axis=1)))
-    dense = sample_spline(points, max(101, int(length / resolution) + 1))
-    q_dense, excess = arm.ik_tool_down(dense, q_start)
+    dense, q_dense, excess = arm.ik_spline(points, max(101, int(length / resolution) + 1),
+                                           q_start)
     if np.any(excess > 0):
         i = int(np.argmax(excess))
         raise UnreachableError(f'path point {dense[i].round(3).tolist()} is '
