@@ -30,10 +30,10 @@ __all__ = ['CostContact', 'CostParams', 'METHODS', 'PathObjective', 'g1_window',
 
 METHODS = ('joint', 'hand')   # 'joint': with g1^theta; 'hand': the paper's "without"
 BOOL_FIELDS = ('free_space', 'push_direction')
-# numeric IK inside the search: a point counts as solved this close [m] (a mm moves g1^theta by
-# about 1e-2 of sigma_theta, and is a sixth of the search's smallest step; the path the arm then
-# follows is solved to 1e-5 m by ArmModel.ik_spline)
-IK_SEARCH_TOLERANCE = 1e-3
+# numeric IK inside the search: a point counts as solved this close [m] (a tenth of a mm moves
+# g1^theta by about 1e-3 of sigma_theta). Not looser: at 1 mm, points 0.3 mm beyond the reach
+# counted as reached, G6 did not see them and the follower refused the path (UR5 pattern06)
+IK_SEARCH_TOLERANCE = 1e-4
 # chord iterations before damped least squares takes the points still unsolved
 CHORD_ITERATIONS = 3
 # full-resolution scores PathObjective remembers (its start, result and the last compared)

@@ -137,7 +137,35 @@ def test_batch_equals_single(arm):
     obj = PathObjective(arm, CostParams(), init, [])
     rng = np.random.default_rng(2)
     v = obj.v_init + rng.normal(0, 0.05, (5, 3))
-    np.testing.assert_allclose(obj.batch(v), [obj(x) for x in v], rtol=1e-12)
+    # each single on an objective of its own: nothing remembered from the batch
+    singles = [PathObjective(arm, CostParams(), init, [])(x) for x in v]
+    np.testing.assert_allclose(obj.batch(v), singles, rtol=1e-12)
+
+
+def test_full_scores_remembered_count_and_equal_fresh_ones(arm):
+    """PathObjective keeps its last full-resolution scores (an optimiser's start and result
+    are scored again by its caller): a remembered score equals a fresh objective's, every
+    request still counts as an evaluation, and a new anchor forgets them."""
+    init = np.array([[0.4, -0.2, 0.3], [0.45, 0.0, 0.32], [0.4, 0.2, 0.3]])
+    contact = _wall_contact(arm)
+    obj = PathObjective(arm, CostParams(), init, [make_cost_contact(arm, contact, 'joint')])
+    v = obj.v_init + np.random.default_rng(3).normal(0, 0.03, (3, 3))
+    first = obj.term_batch(v)
+    calls = []
+    real = obj._term_batch
+    obj._term_batch = lambda rows: calls.append(len(rows)) or real(rows)
+    again = obj.term_batch(v[[2, 0]])
+    assert calls == [] and obj.evaluations == 5
+    fresh = PathObjective(arm, CostParams(), init, [make_cost_contact(arm, contact, 'joint')])
+    for name in first:
+        np.testing.assert_array_equal(again[name], first[name][[2, 0]])
+        np.testing.assert_allclose(fresh.term_batch(v)[name], first[name], rtol=1e-12)
+    obj.anchor(v[0])
+    obj.term_batch(v[:1])
+    assert calls == [1]
+    # the coarse copies score on their own samples, never from these
+    obj.coarse(26).term_batch(v[:1])
+    assert calls == [1, 1]
 
 
 def test_g6_penalises_joint_limits(arm):
@@ -180,3 +208,49 @@ def test_g6_tool_down_workspace_smaller_than_g5_sphere(arm):
     assert t['G5'] < 0.1
     assert t['G6'] > 5.0
     assert arm.ik_tool_down(far)[1] > 0.05
+
+
+@pytest.mark.parametrize('name', ['ur5', 'panda'])
+def test_search_ik_starts_from_the_nearest_path_solved(name, monkeypatch):
+    """Numeric arms: PathObjective.ik starts each candidate from the nearest path it has
+    solved (the anchor or a recent candidate), so candidates a step from a path 25 cm off the
+    anchor need fewer FK evaluations than from the anchor, and still put the hand on every
+    point within the search tolerance, with the tool down."""
+    from contact_path_teach.core.costs import IK_SEARCH_TOLERANCE
+    from contact_path_teach.core.path import sample_spline
+    from contact_path_teach.scenarios import parse_scenario
+    from contact_path_teach.sim.scene import scenario_arm
+    init = np.array([[0.45, -0.25, 0.3], [0.5, -0.05, 0.34], [0.48, 0.1, 0.3],
+                     [0.45, 0.25, 0.28]])
+    model = scenario_arm(parse_scenario({'name': 'k', 'arm': name, 'waypoints': init.tolist()}))
+    q_start = model.ik_tool_down(init[0])[0]
+
+    def objective():
+        obj = PathObjective(model, CostParams(), init, [], q_start)
+        obj.anchor(obj.v_init)
+        return obj.coarse(26)
+    far = objective().v_init + np.tile([0.0, 0.0, 0.25], 2)          # 25 cm up
+    near = far + np.random.default_rng(5).normal(0, 0.01, (8, far.size))
+    points = 0
+    forward = model.chain.forward
+
+    def counted(q):
+        nonlocal points
+        points += q.size // q.shape[-1]
+        return forward(q)
+    monkeypatch.setattr(model.chain, 'forward', counted)
+    warm = objective()
+    warm.ik(sample_spline(warm.points(far[None]), 26))             # becomes a source
+    points = 0
+    xq = sample_spline(warm.points(near), 26)
+    q, excess = warm.ik(xq)
+    from_source = points
+    alone = objective()                                            # from the anchor alone
+    alone.ik(sample_spline(alone.points(alone.v_init[None]), 26))  # (solves the anchor)
+    points = 0
+    alone.ik(xq)
+    assert from_source < 0.6 * points, (from_source, points)
+    assert np.all(excess < 0)
+    _, _, hand, rot = forward(q)
+    assert np.max(np.linalg.norm(hand - xq, axis=-1)) < IK_SEARCH_TOLERANCE
+    np.testing.assert_allclose(rot, np.broadcast_to(model.tool_down, rot.shape), atol=0.01)

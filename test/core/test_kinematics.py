@@ -116,3 +116,43 @@ def test_chord_steps_solve_points_near_the_path_they_start_from(model):
         finally:
             ik.tolerance = saved
         np.testing.assert_allclose(q, ref, atol=1e-4)
+
+
+def _count_solves(model, monkeypatch):
+    """The iterations of every ToolDownIK.solve call on ``model``, as they happen."""
+    calls = []
+    solve = model.numeric_ik.solve
+
+    def counted(x, q0, iterations=30):
+        res = solve(x, q0, iterations)
+        calls.append(res.iterations)
+        return res
+    monkeypatch.setattr(model.numeric_ik, 'solve', counted)
+    return calls
+
+
+def test_spline_ik_warm_started_from_the_same_path_gives_the_same_joints(model, monkeypatch):
+    """ArmModel.ik_spline: a spline solved once is solved again at another sampling from its
+    own joints (a few iterations instead of the from-scratch count) and lands on the joints a
+    from-scratch solve finds, to the solver's stop (1e-5 of task error: about 1e-4 rad)."""
+    points = np.array([[0.45, -0.3, 0.25], [0.5, -0.05, 0.35], [0.42, 0.15, 0.3],
+                       [0.45, 0.3, 0.2]])
+    q0 = model.ik_tool_down(points[0])[0]
+    model._spline_ik.clear()
+    calls = _count_solves(model, monkeypatch)
+    model.ik_spline(points, 400, q0)
+    first = list(calls)
+    x, q, excess = model.ik_spline(points, 157, q0)
+    warm = calls[len(first):]
+    np.testing.assert_array_equal(x, sample_spline(points, 157))
+    scratch, _ = model.ik_tool_down(x, q0)            # ik_tool_down keeps no cache
+    assert np.all(excess < 0)
+    np.testing.assert_allclose(q, scratch, atol=3e-4)
+    if model.spec.ik == 'closed_form':
+        assert calls == []                            # the closed form needs no iterations
+    else:
+        assert len(warm) == 1 and warm[0] <= first[0] // 3, (first, warm)
+        # from another start it is another path: solved from scratch
+        before = len(calls)
+        model.ik_spline(points, 157, q0 + 0.01)
+        assert calls[before] > 2 * warm[0]

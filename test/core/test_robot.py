@@ -119,3 +119,11 @@ def test_panda_path_ik_follows_the_self_motion_across_a_posture_switch():
     assert np.all(excess < 0)
     hand = np.array([arm.hand_position(qi) for qi in q])
     assert np.max(np.linalg.norm(hand - dense, axis=1)) < 2e-4
+    # solved again at another sampling through ArmModel.ik_spline, which keeps solved paths
+    # to warm-start from: still continuous across the switch
+    q_start = arm.ik_tool_down(dense[0])[0]
+    arm.ik_spline(scenario.waypoints, 800, q_start)
+    x, q2, excess = arm.ik_spline(scenario.waypoints, 301, q_start)
+    step = np.max(np.linalg.norm(np.diff(x, axis=0), axis=1))
+    assert np.max(np.abs(np.diff(q2, axis=0))) <= BRANCH_JUMP + 8.0 * step
+    assert np.all(excess < 0)
