@@ -38,7 +38,8 @@ IK_SEARCH_TOLERANCE = 1e-4
 CHORD_ITERATIONS = 3
 # full-resolution scores PathObjective remembers (its start, result and the last compared)
 SCORED_PATHS = 8
-# numeric IK inside the search: solved paths kept as warm starts for the next (beside the anchor)
+# numeric IK inside the search, 6 joints: solved paths kept as warm starts for the next (beside
+# the anchor)
 IK_SOURCES = 64
 
 
@@ -444,11 +445,11 @@ class PathObjective:
         Closed form: the branch continuous along each path from q_start. Numeric: the path the
         search starts from (``anchor``) is solved along its length from q_start
         (ArmModel.ik_spline); every other path starts its iterations from the nearest path
-        already solved at this sampling (the anchor, or one of the last ``IK_SOURCES`` the
-        search scored: its candidates lie a step or two from those), at the same spline
-        parameter and moved to first order toward its own points, so each stays on the branch
-        at the cost of one to three iterations (damped least squares for 6 joints, chord steps
-        with the source's matrix for more).
+        already solved at this sampling, at the same spline parameter and moved to first order
+        toward its own points, so each stays on the branch at the cost of one to three
+        iterations: for 6 joints damped least squares, the sources the anchor and the last
+        ``IK_SOURCES`` paths the search scored (its candidates lie a step or two from those);
+        for more, chord steps with the anchor's matrix, from the anchor alone.
         """
         if self.arm.spec.ik == 'closed_form':
             return self.arm.ik_tool_down(xq, self.q_start)
@@ -493,10 +494,14 @@ class PathObjective:
                 q[far], excess[far] = self.arm.ik_from(xq[far], q[far], iterations=8,
                                                        tolerance=IK_SEARCH_TOLERANCE,
                                                        null_space=False)
-        # the paths solved everywhere become sources for the next batch
-        solved = np.flatnonzero(np.all(excess < 0, axis=-1))
-        pool[1:] = (pool[1:] + [[xq[b].copy(), q[b].copy(), None, None] for b in solved]
-                    )[len(pool) - 1 + len(solved) - IK_SOURCES:]
+        # 6 joints: the paths solved everywhere become sources for the next batch (one
+        # solution on the branch: a source changes the iterations, not the joints). Not for
+        # more: a chain of sources would carry the posture away from the anchor's (tried on
+        # the Panda: 8 % less time, but 69 instead of 70 of 70 solved, 96 corrections for 90)
+        if not ik.null_gain:
+            solved = np.flatnonzero(np.all(excess < 0, axis=-1))
+            pool[1:] = (pool[1:] + [[xq[b].copy(), q[b].copy(), None, None] for b in solved]
+                        )[len(pool) - 1 + len(solved) - IK_SOURCES:]
         return q, excess
 
     @property

@@ -212,10 +212,11 @@ def test_g6_tool_down_workspace_smaller_than_g5_sphere(arm):
 
 @pytest.mark.parametrize('name', ['ur5', 'panda'])
 def test_search_ik_starts_from_the_nearest_path_solved(name, monkeypatch):
-    """Numeric arms: PathObjective.ik starts each candidate from the nearest path it has
-    solved (the anchor or a recent candidate), so candidates a step from a path 25 cm off the
-    anchor need fewer FK evaluations than from the anchor, and still put the hand on every
-    point within the search tolerance, with the tool down."""
+    """Numeric arms: on 6 joints PathObjective.ik starts each candidate from the nearest path
+    it has solved (the anchor or a recent candidate), so candidates a step from a path 25 cm
+    off the anchor need fewer FK evaluations than from the anchor alone; on 7 joints from the
+    anchor alone (the posture continues the anchor's: the same joints either way). Every point
+    within the search tolerance, with the tool down."""
     from contact_path_teach.core.costs import IK_SEARCH_TOLERANCE
     from contact_path_teach.core.path import sample_spline
     from contact_path_teach.scenarios import parse_scenario
@@ -248,8 +249,11 @@ def test_search_ik_starts_from_the_nearest_path_solved(name, monkeypatch):
     alone = objective()                                            # from the anchor alone
     alone.ik(sample_spline(alone.points(alone.v_init[None]), 26))  # (solves the anchor)
     points = 0
-    alone.ik(xq)
-    assert from_source < 0.6 * points, (from_source, points)
+    q_alone, _ = alone.ik(xq)
+    if model.nq == 6:
+        assert from_source < 0.6 * points, (from_source, points)
+    else:
+        np.testing.assert_array_equal(q, q_alone)
     assert np.all(excess < 0)
     _, _, hand, rot = forward(q)
     assert np.max(np.linalg.norm(hand - xq, axis=-1)) < IK_SEARCH_TOLERANCE
