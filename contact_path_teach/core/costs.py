@@ -484,7 +484,7 @@ class PathObjective:
         else:
             # more than 6 joints: damped least squares needs the null-space pull spent, a
             # second solve per point and several iterations more; chord steps with the
-            # source's matrix instead (one FK each), damped least squares without the pull
+            # anchor's matrix instead (one FK each), damped least squares without the pull
             # for the points they leave. Neither moves in the null space: the posture
             # continues the anchor's (which the follower's path IK resolves)
             q, err = ik.chord(xq, guess, pinv, CHORD_ITERATIONS, IK_SEARCH_TOLERANCE)

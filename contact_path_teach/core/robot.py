@@ -275,7 +275,8 @@ class ArmModel:
             res = self.numeric_ik.solve(x, guess, 40)
             if _continuous(res.q, x) and np.all(res.position_error <= IK_REACHED):
                 return x, res.q, _excess(res.position_error)
-        q, excess, plain = self._ik_numeric(x, q_ref, report_mode=True)
+        seed = self.home if q_ref is None else np.asarray(q_ref, float)
+        q, excess, plain = self._ik_numeric_path(x, seed)
         # warm starts converge where the pull is spent: not onto a sequential solution
         self._spline_ik[key] = (u, q.copy(), plain and bool(np.all(excess < 0)))
         if len(self._spline_ik) > SPLINE_CACHE:
@@ -305,31 +306,24 @@ class ArmModel:
             ik.tolerance, ik.null_gain = saved
         return res.q, _excess(res.position_error, max(IK_REACHED, tolerance or 0.0))
 
-    def _ik_numeric(self, x: np.ndarray, q_ref: np.ndarray | None, report_mode: bool = False
-                    ) -> tuple[np.ndarray, ...]:
-        """(q, excess), and with ``report_mode`` whether the path came from the batch solves
-        (False: from the sequential self-motion, ``_ik_sequential``)."""
+    def _ik_numeric(self, x: np.ndarray, q_ref: np.ndarray | None
+                    ) -> tuple[np.ndarray, np.ndarray]:
         x = np.asarray(x, float)
         seed = self.home if q_ref is None else np.asarray(q_ref, float)
         if x.ndim == 1:
             res = self.numeric_ik.solve(x, seed, 60)
-            return (res.q, _excess(res.position_error)) + ((True,) if report_mode else ())
-        q, excess, plain = self._ik_numeric_path(x, seed)
-        return (q, excess, plain) if report_mode else (q, excess)
+            return res.q, _excess(res.position_error)
+        return self._ik_numeric_path(x, seed)[:2]
 
     def _ik_numeric_path(self, x: np.ndarray, seed: np.ndarray
                          ) -> tuple[np.ndarray, np.ndarray, bool]:
-        # all samples at once from the seed; where that leaves the path discontinuous (a
-        # branch change between neighbours), continuation along it instead: every
-        # ``stride``-th sample in turn from the one before, then all from the joint-space
-        # interpolation of those
+        """(q, excess, from the batch solves: False where the sequential self-motion took
+        over). All samples at once from the seed; where that leaves the path discontinuous (a
+        branch change between neighbours), continuation along it instead: every
+        ``stride``-th sample in turn from the one before, then all from the joint-space
+        interpolation of those."""
         res = self.numeric_ik.solve(x, seed, 40)
-        jump = np.max(np.abs(np.diff(res.q, axis=-2)), axis=(-2, -1)) if x.shape[-2] > 1 \
-            else np.zeros(x.shape[:-2])
-        seg = np.linalg.norm(np.diff(x, axis=-2), axis=-1)
-        step = np.max(seg, axis=-1) if x.shape[-2] > 1 else np.zeros(x.shape[:-2])
-        # a continuous branch moves the joints by at most a few rad per m of hand motion
-        if np.all(jump <= BRANCH_JUMP + 8.0 * step):
+        if _continuous(res.q, x):
             return res.q, _excess(res.position_error), True
         k = x.shape[-2]
         stride = max(1, int(np.ceil(k / 12)))
@@ -345,8 +339,7 @@ class ArmModel:
         q_anchor = np.stack(q_anchor, axis=-2)                 # (..., A, n)
         guess = _interp_rows(np.arange(k), np.array(anchors), q_anchor)
         res = self.numeric_ik.solve(x, guess, 30)
-        jump = np.max(np.abs(np.diff(res.q, axis=-2)), axis=(-2, -1))
-        if np.all(jump <= BRANCH_JUMP + 8.0 * step) or self.numeric_ik.null_gain == 0.0:
+        if _continuous(res.q, x) or self.numeric_ik.null_gain == 0.0:
             return res.q, _excess(res.position_error), True
         # still a jump: the redundancy resolution's optimum itself jumps (the posture the
         # pull converges to switches sides, measured on the Panda: joint 1 by 0.8 rad within
@@ -408,13 +401,13 @@ class ArmModel:
 
 
 def _continuous(q: np.ndarray, x: np.ndarray) -> bool:
-    """No branch change along a (K, n) joint path of hand points (K, 3) (as ``_ik_numeric``
-    judges it)."""
+    """No branch change along joint paths (..., K, n) of hand points (..., K, 3): a continuous
+    branch moves the joints by at most a few rad per m of hand motion between neighbours."""
     if q.shape[-2] < 2:
         return True
-    jump = np.max(np.abs(np.diff(q, axis=-2)))
-    step = np.max(np.linalg.norm(np.diff(x, axis=-2), axis=-1))
-    return bool(jump <= BRANCH_JUMP + 8.0 * step)
+    jump = np.max(np.abs(np.diff(q, axis=-2)), axis=(-2, -1))
+    step = np.max(np.linalg.norm(np.diff(x, axis=-2), axis=-1), axis=-1)
+    return bool(np.all(jump <= BRANCH_JUMP + 8.0 * step))
 
 
 def _excess(position_error: np.ndarray, reached: float = IK_REACHED) -> np.ndarray:
