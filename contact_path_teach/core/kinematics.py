@@ -28,6 +28,8 @@ from contact_path_teach.core.errors import ModelError
 
 __all__ = ['SerialChain', 'ToolDownIK', 'IKResult']
 
+_SKEW_A, _SKEW_B = np.array([1, 2, 0]), np.array([2, 0, 1])     # (1,2), (2,0), (0,1)
+
 
 class SerialChain:
     """FK and geometric Jacobians of the joints 1..n of a Pinocchio model, batched in numpy.
@@ -69,9 +71,11 @@ class SerialChain:
         self.tip_trans = frame.placement.translation.copy()
         # Each joint j gets a frame B_j = [u v a_j] with its axis a_j as z, so that
         # Rot(a_j, q) = B_j Rz(q) B_j^T. The world rotation is carried as F_j = R_j B_j, and
-        # F_j = F_(j-1) C_j Rz(q_j) with the constant C_j = B_(j-1)^T R_placement,j B_j: one
-        # product with a constant matrix and a rotation of two columns per joint, and the
-        # joint's world axis is F_j's third column.
+        # F_j = F_(j-1) C_j Rz(q_j) with the constant C_j = B_(j-1)^T R_placement,j B_j; the
+        # joint's world axis is F_j's third column. Each step is one product of the batch's
+        # stacked (3m, 4) rows [F | pad] with the constant [C_j  B_(j-1)^T t_j] (4, 4) (its
+        # fourth column is the origin's step), then Rz(q_j) on the first two columns as one
+        # complex product: (f_0 + i f_1) = e^(-i q) (g_0 + i g_1).
         bases = [np.eye(3)]
         for a in self.axes:
             helper = np.eye(3)[int(np.argmin(np.abs(a)))]
@@ -79,11 +83,14 @@ class SerialChain:
             u /= np.linalg.norm(u)
             bases.append(np.column_stack([u, np.cross(a, u), a]))
         self._basis = np.array(bases[1:])                                  # (n, 3, 3)
-        self._c = np.array([bases[j].T @ self.rot[j] @ bases[j + 1] for j in range(self.n)])
-        self._t = np.array([bases[j].T @ self.trans[j] for j in range(self.n)])
+        self._step = np.zeros((self.n, 4, 4))                              # rows 4: 0 (pad)
+        for j in range(self.n):
+            self._step[j, :3, :3] = bases[j].T @ self.rot[j] @ bases[j + 1]
+            self._step[j, :3, 3] = bases[j].T @ self.trans[j]
         last = bases[self.n].T
-        self._tip_t = last @ self.tip_trans
-        self._tip_r = last @ self.tip_rot
+        self._tip = np.zeros((4, 4))
+        self._tip[:3, :3] = last @ self.tip_rot
+        self._tip[:3, 3] = last @ self.tip_trans
 
     def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """World poses for (..., n) joint angles.
@@ -95,27 +102,21 @@ class SerialChain:
         shape = q.shape[:-1]
         flat = q.reshape(-1, self.n)
         m = flat.shape[0]
-        c, s = np.cos(flat), np.sin(flat)
-        f = np.broadcast_to(np.eye(3), (m, 3, 3))
+        turn = np.exp(-1j * flat)                                        # (m, n)
+        f = np.zeros((m, 3, 4))
+        f[:, :, :3] = np.eye(3)
         p = np.zeros((m, 3))
         origins = np.empty((m, self.n, 3))
         axes = np.empty((m, self.n, 3))
         for j in range(self.n):
-            # the batch's matrices as stacked rows (3m, 3): products with a constant matrix
-            # are one BLAS call
-            rows = np.ascontiguousarray(f).reshape(3 * m, 3)
-            p = p + (rows @ self._t[j]).reshape(m, 3)
-            g = (rows @ self._c[j]).reshape(m, 3, 3)
-            f = np.empty((m, 3, 3))
-            cj, sj = c[:, j, None], s[:, j, None]
-            f[:, :, 0] = cj * g[:, :, 0] + sj * g[:, :, 1]
-            f[:, :, 1] = cj * g[:, :, 1] - sj * g[:, :, 0]
-            f[:, :, 2] = g[:, :, 2]
+            f = (f.reshape(3 * m, 4) @ self._step[j]).reshape(m, 3, 4)
+            p = p + f[:, :, 3]
+            f.view(complex)[:, :, 0] *= turn[:, j, None]     # columns 0, 1 as one complex
             origins[:, j] = p
-            axes[:, j] = g[:, :, 2]
-        rows = f.reshape(3 * m, 3)
-        hand = p + (rows @ self._tip_t).reshape(m, 3)
-        rot = (rows @ self._tip_r).reshape(m, 3, 3)
+            axes[:, j] = f[:, :, 2]
+        tip = (f.reshape(3 * m, 4) @ self._tip).reshape(m, 3, 4)
+        hand = p + tip[:, :, 3]
+        rot = np.ascontiguousarray(tip[:, :, :3])
         return (origins.reshape(shape + (self.n, 3)), axes.reshape(shape + (self.n, 3)),
                 hand.reshape(shape + (3,)), rot.reshape(shape + (3, 3)))
 
@@ -168,12 +169,10 @@ class ToolDownIK:
         _, _, hand, rot = fk
         e_pos = x - hand
         # 0.5 sum_i r_i x r_d,i (columns): sin(angle) * axis of rot -> rotation, zero iff
-        # rot == rotation (for angles < 90 deg); written out, np.cross costs more here
-        d = self.rotation
-        e_rot = 0.5 * np.stack([
-            (rot[..., 1, :] * d[2] - rot[..., 2, :] * d[1]).sum(axis=-1),
-            (rot[..., 2, :] * d[0] - rot[..., 0, :] * d[2]).sum(axis=-1),
-            (rot[..., 0, :] * d[1] - rot[..., 1, :] * d[0]).sum(axis=-1)], axis=-1)
+        # rot == rotation (for angles < 90 deg): with M = rot rotation^T, the vector
+        # (M_12 - M_21, M_20 - M_02, M_01 - M_10) / 2
+        m = (np.ascontiguousarray(rot).reshape(-1, 3) @ self.rotation.T).reshape(rot.shape)
+        e_rot = 0.5 * (m[..., _SKEW_A, _SKEW_B] - m[..., _SKEW_B, _SKEW_A])
         return np.concatenate([e_pos, self.w * e_rot], axis=-1), e_rot, fk
 
     def first_order(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
