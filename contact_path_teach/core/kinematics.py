@@ -82,7 +82,6 @@ class SerialChain:
             u = np.cross(a, helper)
             u /= np.linalg.norm(u)
             bases.append(np.column_stack([u, np.cross(a, u), a]))
-        self._basis = np.array(bases[1:])                                  # (n, 3, 3)
         self._step = np.zeros((self.n, 4, 4))                              # rows 4: 0 (pad)
         for j in range(self.n):
             self._step[j, :3, :3] = bases[j].T @ self.rot[j] @ bases[j + 1]

@@ -31,6 +31,7 @@ import pinocchio as pin
 from contact_path_teach.arms import ArmSpec, load_arm
 from contact_path_teach.core.errors import ModelError
 from contact_path_teach.core.kinematics import SerialChain, ToolDownIK
+from contact_path_teach.core.path import sample_spline
 from contact_path_teach.description import mujoco_urdf
 
 __all__ = ['ArmModel', 'LinkSegment', 'TOOL_DOWN']
@@ -261,7 +262,6 @@ class ArmModel:
         iterations instead of forty, converging to the same branch (the continuity check of
         ``ik_tool_down`` still decides, else it is solved from scratch).
         """
-        from contact_path_teach.core.path import sample_spline
         points = np.ascontiguousarray(points, dtype=float)
         x = sample_spline(points, n_samples)
         if self.spec.ik == 'closed_form':
