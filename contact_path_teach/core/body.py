@@ -72,6 +72,45 @@ def _capsule(obj: pin.GeometryObject) -> Capsule:
                               radius))
 
 
+def _corners(obj: pin.GeometryObject) -> np.ndarray:
+    """The 8 corners (8, 3) of a collision geometry's bounding box, in its joint's frame."""
+    geom = obj.geometry
+    kind = type(geom).__name__
+    if kind == 'Box':
+        lo, hi = -np.asarray(geom.halfSide, float), np.asarray(geom.halfSide, float)
+    elif kind in ('Capsule', 'Cylinder', 'Sphere'):
+        r = float(geom.radius)
+        h = float(geom.halfLength) + (r if kind == 'Capsule' else 0.0) if kind != 'Sphere' \
+            else r
+        lo, hi = -np.array([r, r, h]), np.array([r, r, h])
+    else:
+        geom.computeLocalAABB()
+        lo, hi = np.asarray(geom.aabb_local.min_, float), np.asarray(geom.aabb_local.max_, float)
+    box = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]]
+                    for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    rot, pos = obj.placement.rotation, obj.placement.translation
+    return box @ np.asarray(rot).T + np.asarray(pos)
+
+
+def _link_capsule(objs: list[pin.GeometryObject], link: pin.SE3) -> Capsule:
+    """One capsule for a link made of several collision geometries (the Panda's fingers: four
+    boxes each): the capsule of their joint bounding box in the link's own frame. G7 costs
+    per capsule, and a finger's four 2 cm boxes are one part of the arm."""
+    corners = np.vstack([_corners(o) for o in objs])                   # joint frame
+    rot, pos = np.asarray(link.rotation), np.asarray(link.translation)
+    local = (corners - pos) @ rot                                      # link frame
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    centre, extent = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    axis = int(np.argmax(extent))
+    others = [i for i in range(3) if i != axis]
+    half = np.zeros(3)
+    half[axis] = extent[axis]
+    a, b = rot @ (centre - half) + pos, rot @ (centre + half) + pos
+    name = objs[0].name.rsplit('_', 1)[0] + '_0'
+    return _canonical(Capsule(name, int(objs[0].parentJoint), a, b,
+                              float(np.hypot(*extent[others]))))
+
+
 def _canonical(c: Capsule) -> Capsule:
     """End a nearer the joint's origin: an MJCF capsule and the URDF cylinder made of it (its
     axis may be flipped) give the same capsule, and the same rows of obstacle balls."""
@@ -94,7 +133,13 @@ class ArmBody:
         if geometry is None:
             geometry = getattr(arm, 'collision_geometry', None) or \
                 _collision_geometry(model, arm.path)
-        self.capsules = [_capsule(o) for o in geometry.geometryObjects if o.parentJoint > 0]
+        by_link: dict[int, list[pin.GeometryObject]] = {}
+        for o in geometry.geometryObjects:
+            if o.parentJoint > 0:
+                by_link.setdefault(int(o.parentFrame), []).append(o)
+        self.capsules = [_capsule(objs[0]) if len(objs) == 1 else
+                         _link_capsule(objs, model.frames[link].placement)
+                         for link, objs in by_link.items()]
         if not self.capsules:
             raise ModelError(f"{arm.path}: no collision geometry on the arm's joints")
         self.n_joints = model.njoints - 1
@@ -116,6 +161,13 @@ class ArmBody:
         self._a = np.array([c.a for c in self.capsules])
         self._b = np.array([c.b for c in self.capsules])
         self.names = [c.name for c in self.capsules]
+        # capsules by joint, their ends as the columns a_0 b_0 a_1 b_1 ... of one matrix
+        self._per_joint = []
+        for j in sorted(set(int(x) for x in self.joint_of)):
+            caps = np.flatnonzero(self.joint_of == j)
+            local = np.stack([self._a[caps], self._b[caps]], axis=-1)        # (m, 3, 2)
+            self._per_joint.append((j - 1, caps, np.ascontiguousarray(
+                np.transpose(local, (1, 0, 2)).reshape(3, -1))))
 
     def joint_frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World rotations (..., n, 3, 3) and origins (..., n, 3) of every joint frame."""
@@ -157,12 +209,11 @@ class ArmBody:
         pos = pos.reshape((-1,) + pos.shape[-2:])
         n, count = rot.shape[0], len(self.capsules)
         a, b = np.empty((n, count, 3)), np.empty((n, count, 3))
-        for c in range(count):
-            j = self.joint_of[c] - 1
-            local = np.stack([self._a[c], self._b[c]], axis=1)             # (3, 2)
-            world = (np.ascontiguousarray(rot[:, j]).reshape(-1, 3) @ local).reshape(n, 3, 2)
-            a[:, c] = pos[:, j] + world[..., 0]
-            b[:, c] = pos[:, j] + world[..., 1]
+        for j, caps, local in self._per_joint:          # one product per joint, (3, 2m)
+            world = (np.ascontiguousarray(rot[:, j]).reshape(-1, 3) @ local
+                     ).reshape(n, 3, len(caps), 2)
+            a[:, caps] = pos[:, j, None] + np.swapaxes(world[..., 0], 1, 2)
+            b[:, caps] = pos[:, j, None] + np.swapaxes(world[..., 1], 1, 2)
         return a.reshape(shape + (count, 3)), b.reshape(shape + (count, 3))
 
     def select(self, joints: set[int] | None = None, names: set[str] | None = None

@@ -48,6 +48,8 @@ BRANCH_JUMP = 0.05
 SEQUENTIAL_NULL_GAIN = 0.005
 # numeric IK: splines whose joint paths are kept to warm-start the next solve of the same one
 SPLINE_CACHE = 8
+# ... and a spline not kept starts from the nearest kept one within this [m] (control points)
+NEAR_SPLINE = 0.5
 
 
 @dataclass(frozen=True)
@@ -137,8 +139,9 @@ class ArmModel:
         self._read_geometry(source)
         self.numeric_ik = ToolDownIK(self.chain, self.tool_down, self.lower, self.upper,
                                      self.home)
-        # numeric IK of whole splines, by control points and start: (u, q, warm-startable)
-        self._spline_ik: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, bool]] = OrderedDict()
+        # numeric IK of whole splines, by control points and start:
+        # (u, q, warm-startable, control points)
+        self._spline_ik: OrderedDict[tuple, tuple] = OrderedDict()
 
     # --- model structure -------------------------------------------------------------------
     def _body_frame(self, joint_id: int) -> int:
@@ -260,28 +263,53 @@ class ArmModel:
         numeric arm the last ``SPLINE_CACHE`` paths are kept, and a path already solved from
         the same start is solved from its joints at the same spline parameters: a few
         iterations instead of forty, converging to the same branch (the continuity check of
-        ``ik_tool_down`` still decides, else it is solved from scratch).
+        ``ik_tool_down`` still decides, else it is solved from scratch). A path not kept (a
+        correction's result, checked for the follower) starts the same way from the nearest
+        kept one (``_nearest_spline``): the joints it converges to are a function of the hand
+        points (the solver stops only where the null-space pull is spent), not of the start.
         """
         points = np.ascontiguousarray(points, dtype=float)
         x = sample_spline(points, n_samples)
         if self.spec.ik == 'closed_form':
             return (x,) + self._ik_closed_form(x, q_ref)
-        key = (points.tobytes(), None if q_ref is None else np.asarray(q_ref, float).tobytes())
+        start = None if q_ref is None else np.asarray(q_ref, float).tobytes()
+        key = (points.tobytes(), start)
         u = np.linspace(0.0, 1.0, n_samples)
         known = self._spline_ik.get(key)
-        if known is not None and known[2]:
+        if known is not None:
             self._spline_ik.move_to_end(key)
+        else:
+            known = self._nearest_spline(points, start)
+        if known is not None and known[2]:
             guess = _interp_rows(u, known[0], known[1])
             res = self.numeric_ik.solve(x, guess, 40)
             if _continuous(res.q, x) and np.all(res.position_error <= IK_REACHED):
+                if key not in self._spline_ik:
+                    self._remember_spline(key, points, u, res.q, True)
                 return x, res.q, _excess(res.position_error)
         seed = self.home if q_ref is None else np.asarray(q_ref, float)
         q, excess, plain = self._ik_numeric_path(x, seed)
         # warm starts converge where the pull is spent: not onto a sequential solution
-        self._spline_ik[key] = (u, q.copy(), plain and bool(np.all(excess < 0)))
+        self._remember_spline(key, points, u, q, plain and bool(np.all(excess < 0)))
+        return x, q, excess
+
+    def _remember_spline(self, key: tuple, points: np.ndarray, u: np.ndarray, q: np.ndarray,
+                         warm: bool) -> None:
+        self._spline_ik[key] = (u, q.copy(), warm, points.copy())
         if len(self._spline_ik) > SPLINE_CACHE:
             self._spline_ik.popitem(last=False)
-        return x, q, excess
+
+    def _nearest_spline(self, points: np.ndarray, start: bytes | None) -> tuple | None:
+        """The kept spline from the same start whose control points are nearest (the largest
+        gap at most NEAR_SPLINE [m]): a corrected path starts from the one it corrects."""
+        best, gap = None, NEAR_SPLINE
+        for (_, known_start), entry in self._spline_ik.items():
+            if known_start != start or not entry[2] or entry[3].shape != points.shape:
+                continue
+            d = float(np.max(np.linalg.norm(entry[3] - points, axis=-1)))
+            if d <= gap:
+                best, gap = entry, d
+        return best
 
     def ik_from(self, x: np.ndarray, q_guess: np.ndarray, iterations: int = 8,
                 tolerance: float | None = None, null_space: bool = True

@@ -220,3 +220,40 @@ def test_robot_description_text_alone_gives_the_body_of_a_urdf_arm(arm_name):
     q = np.random.default_rng(3).uniform(-1.0, 1.0, (3, spec.n_joints))
     for x, y in zip(node.segments(q), local.segments(q)):
         np.testing.assert_allclose(x, y, atol=1e-12)
+
+
+def test_a_link_of_several_geometries_is_one_capsule_holding_them_all():
+    """The Panda's fingers are four boxes each: one capsule per finger (17 -> 11 capsules, G7
+    costs per capsule), and every corner of every box inside it, posed where Pinocchio poses
+    the boxes. Links of one geometry keep their own capsule (the UR5's eight)."""
+    from contact_path_teach.scenarios import parse_scenario
+    from contact_path_teach.sim.scene import scenario_arm
+    for name, count in (('panda', 11), ('ur5', 8)):
+        model = scenario_arm(parse_scenario({'name': 'x', 'arm': name, 'holds_object': True,
+                                             'waypoints': [[0.4, -0.2, 0.3], [0.4, 0.2, 0.3]]}))
+        body = ArmBody(model)
+        geom = model.collision_geometry
+        assert len(body.capsules) == count
+        if name != 'panda':
+            assert body.names == [o.name for o in geom.geometryObjects if o.parentJoint > 0]
+            continue
+        data = geom.createData()
+        q = np.random.default_rng(4).uniform(-1.0, 1.0, (3, model.nq))
+        a, b = body.segments(q)
+        for finger in ('panda_leftfinger', 'panda_rightfinger'):
+            c = body.names.index(finger + '_0')
+            boxes = [o for o in geom.geometryObjects if o.name.startswith(finger)]
+            assert len(boxes) == 4
+            for k in range(len(q)):
+                pin.forwardKinematics(model.model, model.data, q[k])
+                pin.updateGeometryPlacements(model.model, model.data, geom, data)
+                for o in boxes:
+                    place = data.oMg[geom.getGeometryId(o.name)]
+                    half = np.asarray(o.geometry.halfSide)
+                    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
+                                        for sz in (-1, 1)]) * half
+                    world = corners @ place.rotation.T + place.translation
+                    d = point_segment_distance(world, a[k, c], b[k, c])
+                    assert np.all(d <= body.radii[c] + 1e-9), (finger, o.name, d.max())
+            # and not much more: a finger is about 2 cm across, 5 cm long
+            assert body.radii[c] < 0.02 and np.linalg.norm(b[0, c] - a[0, c]) < 0.06

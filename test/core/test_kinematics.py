@@ -156,3 +156,41 @@ def test_spline_ik_warm_started_from_the_same_path_gives_the_same_joints(model, 
         before = len(calls)
         model.ik_spline(points, 157, q0 + 0.01)
         assert calls[before] > 2 * warm[0]
+
+
+def test_spline_ik_of_a_new_path_starts_from_the_nearest_kept_one(model, monkeypatch):
+    """ArmModel.ik_spline: a path not yet solved (a correction's result, checked for the
+    follower) starts from the nearest kept spline of the same start, at the same spline
+    parameters: fewer iterations than from scratch (measured 4 / 7 on the UR5, 7 / 10 on the
+    Panda), and the joints a from-scratch solve finds (the solver stops only where the
+    null-space pull is spent: a function of the points). Beyond NEAR_SPLINE of every kept
+    path it is solved from scratch."""
+    import contact_path_teach.core.robot as robot_module
+    points = np.array([[0.45, -0.3, 0.25], [0.5, -0.05, 0.35], [0.42, 0.15, 0.3],
+                       [0.45, 0.3, 0.2]])
+    moved = points + np.array([[0.0, 0.0, 0.0], [0.0, 0.04, 0.05], [-0.03, 0.0, 0.06],
+                               [0.0, 0.0, 0.0]])
+    q0 = model.ik_tool_down(points[0])[0]
+    model._spline_ik.clear()
+    calls = _count_solves(model, monkeypatch)
+    model.ik_spline(moved, 300, q0)
+    scratch_calls = list(calls)
+    model._spline_ik.clear()
+    model.ik_spline(points, 300, q0)
+    before = len(calls)
+    x, q, excess = model.ik_spline(moved, 300, q0)
+    near = calls[before:]
+    scratch, _ = model.ik_tool_down(x, q0)
+    assert np.all(excess < 0)
+    np.testing.assert_allclose(q, scratch, atol=3e-4)
+    if model.spec.ik == 'closed_form':
+        assert calls == []
+        return
+    assert len(near) == 1 and near[0] < scratch_calls[0], (scratch_calls, near)
+    # the same with the kept path out of range: the from-scratch solves
+    monkeypatch.setattr(robot_module, 'NEAR_SPLINE', 0.01)
+    model._spline_ik.clear()
+    model.ik_spline(points, 300, q0)
+    before = len(calls)
+    model.ik_spline(moved, 300, q0)
+    assert calls[before:] == scratch_calls
