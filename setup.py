@@ -20,7 +20,7 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'mujoco', 'pin', 'rosbags',
-                      'matplotlib', 'cma', 'example-robot-data'],
+                      'matplotlib', 'cma', 'example-robot-data', 'numba'],
     zip_safe=True,
     maintainer='contact_path_teach maintainers',
     maintainer_email='maintainers@contact-path-teach.invalid',

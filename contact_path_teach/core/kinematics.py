@@ -15,6 +15,10 @@ null space of the task (``null_gain``). A point that cannot be reached (out of r
 beyond a joint limit) converges to the nearest configuration the limits allow; its remaining
 hand-position error is returned as the ``excess`` [m] (> 0), which the planner's G5/G6 treat as
 out of the workspace and the follower refuses.
+
+The IK's iterations run per point in compiled loops where numba is installed
+(core/ik_kernels.py: the same formulas, the numpy code's iterates to rounding); ``solve`` and
+``chord`` here are also the numpy reference they are tested against.
 """
 
 from __future__ import annotations
@@ -29,6 +33,16 @@ from contact_path_teach.core.errors import ModelError
 __all__ = ['SerialChain', 'ToolDownIK', 'IKResult']
 
 _SKEW_A, _SKEW_B = np.array([1, 2, 0]), np.array([2, 0, 1])     # (1,2), (2,0), (0,1)
+_KERNELS: list = []
+
+
+def _kernels():
+    """core/ik_kernels.py once a numeric IK first runs (numba's import takes half a second,
+    which a closed-form arm's processes need not pay); None without numba."""
+    if not _KERNELS:
+        from contact_path_teach.core import ik_kernels
+        _KERNELS.append(ik_kernels if ik_kernels.AVAILABLE else None)
+    return _KERNELS[0]
 
 
 class SerialChain:
@@ -161,6 +175,8 @@ class ToolDownIK:
         self.max_step = float(max_step)
         self.null_gain = float(null_gain) if chain.n > 6 else 0.0
         self.tolerance = float(tolerance)
+        # the compiled per-point iterations (core/ik_kernels.py) where numba is; False: numpy
+        self.compiled = True
 
     def errors(self, q: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple]:
         """Task error (..., 6): position [m] and weighted orientation [m], and the FK."""
@@ -193,16 +209,31 @@ class ToolDownIK:
         FK, Jacobian and a 6x6 solve per point for ``solve``; it converges where the Jacobian
         changes little between q0 and the solution (a search's candidates near the path it
         started from). Moves stay in the row space of that Jacobian (no null-space motion).
-        Stops early once every point is within ``tolerance``. Returns (q, task error norm [m]
-        per point)."""
-        q = np.array(q0, float)
+        Each point stops once within ``tolerance``. Returns (q, task error norm [m] per
+        point)."""
+        shape = np.broadcast_shapes(x.shape[:-1], np.shape(q0)[:-1])
+        n = self.chain.n
+        q = np.array(np.broadcast_to(q0, shape + (n,)), float).reshape(-1, n)
+        flat_x = np.ascontiguousarray(np.broadcast_to(x, shape + (3,))).reshape(-1, 3)
+        flat_pinv = np.ascontiguousarray(np.broadcast_to(pinv, shape + (n, 6))).reshape(-1, n, 6)
+        norm = np.empty(q.shape[0])
+        kernels = _kernels() if self.compiled else None
+        if kernels is not None:
+            kernels.chord_points(flat_x, q, flat_pinv, self.chain._step, self.chain._tip,
+                                    self.rotation, self.w, self.lower, self.upper,
+                                    int(iterations), float(tolerance), norm)
+            return q.reshape(shape + (n,)), norm.reshape(shape)
+        active = np.arange(q.shape[0])
         for it in range(iterations + 1):
-            err, _, _ = self.errors(q, x)
-            norm = np.linalg.norm(err, axis=-1)
-            if it == iterations or np.all(norm < tolerance):
+            err, _, _ = self.errors(q[active], flat_x[active])
+            norm[active] = np.linalg.norm(err, axis=-1)
+            keep = norm[active] >= tolerance
+            if it == iterations or not keep.any():
                 break
-            q = np.clip(q + np.einsum('...ij,...j->...i', pinv, err), self.lower, self.upper)
-        return q, norm
+            active, err = active[keep], err[keep]
+            q[active] = np.clip(q[active] + np.einsum('bij,bj->bi', flat_pinv[active], err),
+                                self.lower, self.upper)
+        return q.reshape(shape + (n,)), norm.reshape(shape)
 
     def solve(self, x: np.ndarray, q0: np.ndarray, iterations: int = 30) -> IKResult:
         """IK for hand points (..., 3) from initial guesses (..., n) (broadcast)."""
@@ -213,6 +244,16 @@ class ToolDownIK:
         flat_q = q.reshape(-1, self.chain.n)
         flat_x = x.reshape(-1, 3)
         count = flat_q.shape[0]
+        kernels = _kernels() if self.compiled and count else None
+        if kernels is not None:
+            pos_err, rot_err = np.empty(count), np.empty(count)
+            it = kernels.solve_points(
+                np.ascontiguousarray(flat_x), flat_q, self.chain._step, self.chain._tip,
+                self.rotation, self.w, self.lower, self.upper, self.nominal, self.damping,
+                self.max_step, self.null_gain, self.tolerance, int(iterations), pos_err,
+                rot_err)
+            return IKResult(flat_q.reshape(shape + (self.chain.n,)), pos_err.reshape(shape),
+                            rot_err.reshape(shape), int(it))
         # the errors of every point as last evaluated (the final FK is the last check's)
         pos_err = np.empty(count)
         rot_err = np.empty(count)

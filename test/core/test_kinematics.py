@@ -194,3 +194,38 @@ def test_spline_ik_of_a_new_path_starts_from_the_nearest_kept_one(model, monkeyp
     before = len(calls)
     model.ik_spline(moved, 300, q0)
     assert calls[before:] == scratch_calls
+
+
+def test_compiled_ik_gives_the_numpy_iterates(model):
+    """core/ik_kernels.py runs each point's iterations in one compiled loop: the same joints,
+    errors and iteration counts as the numpy solver to rounding, for damped least squares
+    with and without the null-space pull, for chord steps, and for unreachable points (their
+    error left the same)."""
+    from contact_path_teach.core import ik_kernels
+    if not ik_kernels.AVAILABLE:
+        pytest.skip('numba is not installed')
+    ik = model.numeric_ik
+    angles = np.linspace(-0.8, 0.8, 26)
+    x0 = np.column_stack([0.45 * np.cos(angles), 0.45 * np.sin(angles), np.full(26, 0.3)])
+    q0 = model.ik_tool_down(x0, model.ik_tool_down(x0[0])[0])[0]
+    x = x0 + np.random.default_rng(8).normal(scale=0.03, size=(6, 26, 3))
+    x[0, :5] += [1.5, 0.0, 0.0]                       # out of reach
+    hand, pinv = ik.first_order(q0)
+    saved = ik.null_gain
+    try:
+        for gain in {0.0, saved}:
+            ik.null_gain = gain
+            runs = []
+            for compiled in (False, True):
+                ik.compiled = compiled
+                runs.append((ik.solve(x, q0, 40), ik.chord(x, q0, pinv, 3, 1e-4)))
+            (a, ca), (b, cb) = runs
+            np.testing.assert_allclose(b.q, a.q, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(b.position_error, a.position_error, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(b.rotation_error, a.rotation_error, rtol=0, atol=1e-9)
+            assert b.iterations == a.iterations
+            assert a.position_error[0, :5].min() > 0.5         # really out of reach
+            np.testing.assert_allclose(cb[0], ca[0], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(cb[1], ca[1], rtol=0, atol=1e-12)
+    finally:
+        ik.null_gain, ik.compiled = saved, True
