@@ -240,6 +240,8 @@ def test_search_ik_starts_from_the_nearest_path_solved(name, monkeypatch):
         points += q.size // q.shape[-1]
         return forward(q)
     monkeypatch.setattr(model.chain, 'forward', counted)
+    # FK points counted in numpy (the compiled loops give its iterates: test_kinematics)
+    monkeypatch.setattr(model.numeric_ik, 'compiled', False)
     warm = objective()
     warm.ik(sample_spline(warm.points(far[None]), 26))             # becomes a source
     points = 0
