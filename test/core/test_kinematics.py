@@ -131,12 +131,16 @@ def _count_solves(model, monkeypatch):
     return calls
 
 
+# control points of a path across the front of each arm's workspace
+SPLINE_POINTS = np.array([[0.45, -0.3, 0.25], [0.5, -0.05, 0.35], [0.42, 0.15, 0.3],
+                          [0.45, 0.3, 0.2]])
+
+
 def test_spline_ik_warm_started_from_the_same_path_gives_the_same_joints(model, monkeypatch):
     """ArmModel.ik_spline: a spline solved once is solved again at another sampling from its
     own joints (a few iterations instead of the from-scratch count) and lands on the joints a
     from-scratch solve finds, to the solver's stop (1e-5 of task error: about 1e-4 rad)."""
-    points = np.array([[0.45, -0.3, 0.25], [0.5, -0.05, 0.35], [0.42, 0.15, 0.3],
-                       [0.45, 0.3, 0.2]])
+    points = SPLINE_POINTS
     q0 = model.ik_tool_down(points[0])[0]
     model._spline_ik.clear()
     calls = _count_solves(model, monkeypatch)
@@ -166,8 +170,7 @@ def test_spline_ik_of_a_new_path_starts_from_the_nearest_kept_one(model, monkeyp
     null-space pull is spent: a function of the points). Beyond NEAR_SPLINE of every kept
     path it is solved from scratch."""
     import contact_path_teach.core.robot as robot_module
-    points = np.array([[0.45, -0.3, 0.25], [0.5, -0.05, 0.35], [0.42, 0.15, 0.3],
-                       [0.45, 0.3, 0.2]])
+    points = SPLINE_POINTS
     moved = points + np.array([[0.0, 0.0, 0.0], [0.0, 0.04, 0.05], [-0.03, 0.0, 0.06],
                                [0.0, 0.0, 0.0]])
     q0 = model.ik_tool_down(points[0])[0]
