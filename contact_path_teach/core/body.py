@@ -41,74 +41,63 @@ class Capsule:
     radius: float
 
 
+def _local_box(geom) -> tuple[np.ndarray, np.ndarray]:
+    """The bounding box (lower, upper corner) of a collision geometry in its own frame."""
+    kind = type(geom).__name__
+    if kind == 'Box':
+        return -np.asarray(geom.halfSide, float), np.asarray(geom.halfSide, float)
+    if kind in ('Capsule', 'Cylinder', 'Sphere'):
+        r = float(geom.radius)
+        h = r if kind == 'Sphere' else float(geom.halfLength) + (r if kind == 'Capsule' else 0.0)
+        return -np.array([r, r, h]), np.array([r, r, h])
+    geom.computeLocalAABB()                 # meshes, convex hulls
+    return np.asarray(geom.aabb_local.min_, float), np.asarray(geom.aabb_local.max_, float)
+
+
+def _box_capsule(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The capsule holding a box: (centre, half segment along the longest axis, radius)."""
+    centre, extent = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    axis = int(np.argmax(extent))
+    others = [i for i in range(3) if i != axis]
+    half = np.zeros(3)
+    half[axis] = extent[axis]               # to the end faces; the radius holds the corners
+    return centre, half, float(np.hypot(*extent[others]))
+
+
 def _capsule(obj: pin.GeometryObject) -> Capsule:
     """The capsule that holds a collision geometry: its longest axis and the radius across."""
     geom = obj.geometry
     kind = type(geom).__name__
+    centre = np.zeros(3)
     if kind in ('Capsule', 'Cylinder'):
         half = np.array([0.0, 0.0, float(geom.halfLength)])
         radius = float(geom.radius)
     elif kind == 'Sphere':
         half, radius = np.zeros(3), float(geom.radius)
     else:
-        if kind == 'Box':
-            centre, extent = np.zeros(3), np.asarray(geom.halfSide, float)
-        else:                               # meshes, convex hulls: the local bounding box
-            geom.computeLocalAABB()
-            box = geom.aabb_local
-            centre = 0.5 * (np.asarray(box.min_) + np.asarray(box.max_))
-            extent = 0.5 * (np.asarray(box.max_) - np.asarray(box.min_))
-        axis = int(np.argmax(extent))
-        others = [i for i in range(3) if i != axis]
-        half = np.zeros(3)
-        half[axis] = extent[axis]           # to the end faces; the radius holds the corners
-        radius = float(np.hypot(*extent[others]))
-        place = obj.placement
-        a = place.act(centre - half)
-        b = place.act(centre + half)
-        return _canonical(Capsule(obj.name, int(obj.parentJoint), a, b, radius))
+        centre, half, radius = _box_capsule(*_local_box(geom))
     place = obj.placement
-    return _canonical(Capsule(obj.name, int(obj.parentJoint), place.act(-half), place.act(half),
-                              radius))
-
-
-def _corners(obj: pin.GeometryObject) -> np.ndarray:
-    """The 8 corners (8, 3) of a collision geometry's bounding box, in its joint's frame."""
-    geom = obj.geometry
-    kind = type(geom).__name__
-    if kind == 'Box':
-        lo, hi = -np.asarray(geom.halfSide, float), np.asarray(geom.halfSide, float)
-    elif kind in ('Capsule', 'Cylinder', 'Sphere'):
-        r = float(geom.radius)
-        h = float(geom.halfLength) + (r if kind == 'Capsule' else 0.0) if kind != 'Sphere' \
-            else r
-        lo, hi = -np.array([r, r, h]), np.array([r, r, h])
-    else:
-        geom.computeLocalAABB()
-        lo, hi = np.asarray(geom.aabb_local.min_, float), np.asarray(geom.aabb_local.max_, float)
-    box = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]]
-                    for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-    rot, pos = obj.placement.rotation, obj.placement.translation
-    return box @ np.asarray(rot).T + np.asarray(pos)
+    return _canonical(Capsule(obj.name, int(obj.parentJoint), place.act(centre - half),
+                              place.act(centre + half), radius))
 
 
 def _link_capsule(objs: list[pin.GeometryObject], link: pin.SE3) -> Capsule:
     """One capsule for a link made of several collision geometries (the Panda's fingers: four
     boxes each): the capsule of their joint bounding box in the link's own frame. G7 costs
     per capsule, and a finger's four 2 cm boxes are one part of the arm."""
-    corners = np.vstack([_corners(o) for o in objs])                   # joint frame
     rot, pos = np.asarray(link.rotation), np.asarray(link.translation)
-    local = (corners - pos) @ rot                                      # link frame
-    lo, hi = local.min(axis=0), local.max(axis=0)
-    centre, extent = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    axis = int(np.argmax(extent))
-    others = [i for i in range(3) if i != axis]
-    half = np.zeros(3)
-    half[axis] = extent[axis]
+    corners = []
+    for o in objs:
+        lo, hi = _local_box(o.geometry)
+        box = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]]
+                        for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+        corners.append(box @ np.asarray(o.placement.rotation).T
+                       + np.asarray(o.placement.translation))      # joint frame
+    local = (np.vstack(corners) - pos) @ rot                          # link frame
+    centre, half, radius = _box_capsule(local.min(axis=0), local.max(axis=0))
     a, b = rot @ (centre - half) + pos, rot @ (centre + half) + pos
     name = objs[0].name.rsplit('_', 1)[0] + '_0'
-    return _canonical(Capsule(name, int(objs[0].parentJoint), a, b,
-                              float(np.hypot(*extent[others]))))
+    return _canonical(Capsule(name, int(objs[0].parentJoint), a, b, radius))
 
 
 def _canonical(c: Capsule) -> Capsule:

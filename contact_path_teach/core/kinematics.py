@@ -24,6 +24,7 @@ The IK's iterations run per point in compiled loops where numba is installed
 from __future__ import annotations
 
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 import pinocchio as pin
@@ -33,16 +34,14 @@ from contact_path_teach.core.errors import ModelError
 __all__ = ['SerialChain', 'ToolDownIK', 'IKResult']
 
 _SKEW_A, _SKEW_B = np.array([1, 2, 0]), np.array([2, 0, 1])     # (1,2), (2,0), (0,1)
-_KERNELS: list = []
 
 
+@functools.cache
 def _kernels():
     """core/ik_kernels.py once a numeric IK first runs (numba's import takes half a second,
     which a closed-form arm's processes need not pay); None without numba."""
-    if not _KERNELS:
-        from contact_path_teach.core import ik_kernels
-        _KERNELS.append(ik_kernels if ik_kernels.AVAILABLE else None)
-    return _KERNELS[0]
+    from contact_path_teach.core import ik_kernels
+    return ik_kernels if ik_kernels.AVAILABLE else None
 
 
 class SerialChain:
@@ -220,8 +219,8 @@ class ToolDownIK:
         kernels = _kernels() if self.compiled else None
         if kernels is not None:
             kernels.chord_points(flat_x, q, flat_pinv, self.chain._step, self.chain._tip,
-                                    self.rotation, self.w, self.lower, self.upper,
-                                    int(iterations), float(tolerance), norm)
+                                 self.rotation, self.w, self.lower, self.upper,
+                                 int(iterations), float(tolerance), norm)
             return q.reshape(shape + (n,)), norm.reshape(shape)
         active = np.arange(q.shape[0])
         for it in range(iterations + 1):

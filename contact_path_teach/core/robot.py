@@ -23,6 +23,7 @@ from __future__ import annotations
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -50,6 +51,15 @@ SEQUENTIAL_NULL_GAIN = 0.005
 SPLINE_CACHE = 8
 # ... and a spline not kept starts from the nearest kept one within this [m] (control points)
 NEAR_SPLINE = 0.5
+
+
+class _KeptSpline(NamedTuple):
+    """A spline's numeric IK kept for warm starts (ArmModel.ik_spline)."""
+
+    u: np.ndarray               # spline parameters of the samples
+    q: np.ndarray               # their joints
+    warm: bool                  # from the batch solves (a sequential solution is not a start)
+    points: np.ndarray          # the control points
 
 
 @dataclass(frozen=True)
@@ -139,9 +149,8 @@ class ArmModel:
         self._read_geometry(source)
         self.numeric_ik = ToolDownIK(self.chain, self.tool_down, self.lower, self.upper,
                                      self.home)
-        # numeric IK of whole splines, by control points and start:
-        # (u, q, warm-startable, control points)
-        self._spline_ik: OrderedDict[tuple, tuple] = OrderedDict()
+        # numeric IK of whole splines, by control points and start
+        self._spline_ik: OrderedDict[tuple, _KeptSpline] = OrderedDict()
 
     # --- model structure -------------------------------------------------------------------
     def _body_frame(self, joint_id: int) -> int:
@@ -280,8 +289,8 @@ class ArmModel:
             self._spline_ik.move_to_end(key)
         else:
             known = self._nearest_spline(points, start)
-        if known is not None and known[2]:
-            guess = _interp_rows(u, known[0], known[1])
+        if known is not None and known.warm:
+            guess = _interp_rows(u, known.u, known.q)
             res = self.numeric_ik.solve(x, guess, 40)
             if _continuous(res.q, x) and np.all(res.position_error <= IK_REACHED):
                 if key not in self._spline_ik:
@@ -295,18 +304,18 @@ class ArmModel:
 
     def _remember_spline(self, key: tuple, points: np.ndarray, u: np.ndarray, q: np.ndarray,
                          warm: bool) -> None:
-        self._spline_ik[key] = (u, q.copy(), warm, points.copy())
+        self._spline_ik[key] = _KeptSpline(u, q.copy(), warm, points.copy())
         if len(self._spline_ik) > SPLINE_CACHE:
             self._spline_ik.popitem(last=False)
 
-    def _nearest_spline(self, points: np.ndarray, start: bytes | None) -> tuple | None:
+    def _nearest_spline(self, points: np.ndarray, start: bytes | None) -> _KeptSpline | None:
         """The kept spline from the same start whose control points are nearest (the largest
         gap at most NEAR_SPLINE [m]): a corrected path starts from the one it corrects."""
         best, gap = None, NEAR_SPLINE
         for (_, known_start), entry in self._spline_ik.items():
-            if known_start != start or not entry[2] or entry[3].shape != points.shape:
+            if known_start != start or not entry.warm or entry.points.shape != points.shape:
                 continue
-            d = float(np.max(np.linalg.norm(entry[3] - points, axis=-1)))
+            d = float(np.max(np.linalg.norm(entry.points - points, axis=-1)))
             if d <= gap:
                 best, gap = entry, d
         return best
