@@ -15,6 +15,10 @@ retract, hold, return), detected or not. Configurations:
   impact_force_per_speed, returns uncapped, 5 consecutive samples to confirm;
 - ``hand``: the hand cap with the safe profile's detector.
 
+``--set KEY=VALUE`` (a ``sim`` parameter of config/teaching.yaml, repeatable) changes every
+configuration; its results are kept apart (``safe[contact_normal_cone_deg=45]``), e.g. the
+normal cone the README measures on arm03/arm04.
+
 Results go to ``--json`` after every session, keyed by configuration, limit and scenario file:
 a run that is stopped resumes where it was. One process (the machine is shared).
 Prints markdown tables: sessions (solved, corrections, sim time against ``default``), peak
@@ -26,7 +30,7 @@ detection), touches by phase, and every touch over its limit.
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
+from dataclasses import fields, replace
 import json
 from pathlib import Path
 import statistics
@@ -34,6 +38,7 @@ import sys
 import time
 
 import numpy as np
+import yaml
 
 from contact_path_teach.runner import load_params, run_session
 from contact_path_teach.scenarios import load_scenario
@@ -58,8 +63,33 @@ def scenario_files(paths: list[str]) -> list[Path]:
     return out
 
 
-def run_one(path: Path, config: str, limit: float, cost, base) -> dict:
-    params = replace(base, force_limit_n=limit, **CONFIGS[config])
+def parse_sets(items: list[str]) -> dict:
+    """``KEY=VALUE`` pairs of ``sim`` parameters, the values read as YAML."""
+    from contact_path_teach.sim.arm_sim import SimParams
+    known = {f.name for f in fields(SimParams)}
+    out = {}
+    for item in items:
+        key, sep, value = item.partition('=')
+        if not sep or key not in known:
+            raise SystemExit(f'--set {item!r}: expected KEY=VALUE with KEY a sim parameter '
+                             f'(one of {", ".join(sorted(known))})')
+        out[key] = yaml.safe_load(value)
+    return out
+
+
+def config_key(config: str, sets: dict) -> str:
+    """A configuration's name in the results: ``safe``, ``safe[key=value]`` with --set."""
+    return config + ''.join(f'[{k}={v}]' for k, v in sorted(sets.items()))
+
+
+def params_for(config: str, limit: float, base, sets: dict | None = None):
+    """The SimParams of ``config`` (a CONFIGS name) at ``limit`` [N], ``sets`` on top."""
+    return replace(base, force_limit_n=limit, **{**CONFIGS[config], **(sets or {})})
+
+
+def run_one(path: Path, config: str, limit: float, cost, base, sets: dict | None = None
+            ) -> dict:
+    params = params_for(config, limit, base, sets)
     report, _ = run_session(load_scenario(path), 'joint', cost_params=cost, sim_params=params)
     return {'scenario': report['scenario'], 'success': report['success'],
             'corrections': report['corrections'], 'sim_time_s': report['total_sim_time_s'],
@@ -92,7 +122,8 @@ def tables(results: dict, files: list[Path], configs: list[str], limits: list[fl
     for (c, lim), rs in runs.items():
         if not rs:
             continue
-        today = runs.get(('default', lim), [])
+        today = next((t for (c2, l2), t in runs.items()
+                      if l2 == lim and c2.split('[')[0] == 'default'), [])
         ratio = (sum(r['sim_time_s'] for r in rs) / sum(r['sim_time_s'] for r in today)
                  if len(today) == len(rs) and today else None)
         touches = [t for r in rs for t in r['touches']]
@@ -165,13 +196,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--scenarios', nargs='+', default=['config/scenarios'])
     ap.add_argument('--limit', type=float, action='append')
     ap.add_argument('--config', choices=sorted(CONFIGS), action='append')
+    ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='a sim parameter for every configuration (kept apart in --json)')
     ap.add_argument('--json', default='out/touch_safety.json')
     ap.add_argument('--report-only', action='store_true', help='print the tables from --json')
     ap.add_argument('--plot', default=None,
                     help='also draw the peak force of every touch per part (PNG and SVG)')
     args = ap.parse_args(argv)
     limits = args.limit or [65.0]
-    configs = args.config or ['safe', 'default']
+    sets = parse_sets(args.set)
+    configs = [config_key(c, sets) for c in (args.config or ['safe', 'default'])]
     files = scenario_files(args.scenarios)
     out = Path(args.json)
     results = json.loads(out.read_text()) if out.exists() else {}
@@ -180,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
             if f'{c}|{lim:g}|{f}' not in results]
     t0 = time.perf_counter()
     for i, (c, lim, f) in enumerate(todo if not args.report_only else []):
-        results[f'{c}|{lim:g}|{f}'] = run_one(f, c, lim, cost, base)
+        results[f'{c}|{lim:g}|{f}'] = run_one(f, c.split('[')[0], lim, cost, base, sets)
         tmp = out.with_suffix('.tmp')
         out.parent.mkdir(parents=True, exist_ok=True)
         tmp.write_text(json.dumps(results))
@@ -220,7 +254,7 @@ def plot(results: dict, files: list[Path], configs: list[str], limits: list[floa
             for i, pl in enumerate(links):
                 f = [t['peak_force_n'] for t in touches if (t['part'], t['link']) == pl]
                 x = i + (j - (len(configs) - 1) / 2) * 0.3 + rng.uniform(-0.08, 0.08, len(f))
-                ax.scatter(x, f, s=8, alpha=0.6, color=colours.get(c, 'tab:blue'),
+                ax.scatter(x, f, s=8, alpha=0.6, color=colours.get(c.split('[')[0], 'tab:blue'),
                            label=c if i == 0 else None)
         ax.axhline(lim, color='k', lw=1, ls='--')
         ax.set_yscale('log')

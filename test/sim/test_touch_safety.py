@@ -171,3 +171,26 @@ def test_in_process_loop_keeps_both_sides_report_keys():
         assert c['touch'] is not None and c['true_obstacle'] is not None
     follower = result.follower
     assert follower.params.speed_limit == 'points' and follower.speed_limit is not None
+
+
+def test_touch_safety_bench_set_overrides_every_configuration():
+    """bench/touch_safety.py --set: a sim parameter on top of each configuration, results
+    kept apart by name; a key that is not a sim parameter is refused by name."""
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[2] / 'bench' / 'touch_safety.py'
+    spec = importlib.util.spec_from_file_location('touch_safety_under_test', path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    sets = bench.parse_sets(['contact_normal_cone_deg=45', 'fast_factor=3'])
+    assert sets == {'contact_normal_cone_deg': 45, 'fast_factor': 3}
+    assert bench.config_key('safe', sets) == 'safe[contact_normal_cone_deg=45][fast_factor=3]'
+    assert bench.config_key('safe', {}) == 'safe'
+    _, base = load_params()
+    p = bench.params_for('safe', 30.0, base, sets)
+    assert (p.force_limit_n, p.speed_limit, p.contact_normal_cone_deg, p.fast_factor,
+            p.debounce_window) == (30.0, 'points', 45, 3, 100)
+    assert bench.params_for('default', 65.0, base).speed_limit == base.speed_limit == 'hand'
+    for bad in (['contact_cone=45'], ['contact_normal_cone_deg']):
+        with pytest.raises(SystemExit, match='expected KEY=VALUE'):
+            bench.parse_sets(bad)
