@@ -73,6 +73,8 @@ def parse_sets(items: list[str]) -> dict:
         if not sep or key not in known:
             raise SystemExit(f'--set {item!r}: expected KEY=VALUE with KEY a sim parameter '
                              f'(one of {", ".join(sorted(known))})')
+        if key == 'force_limit_n':
+            raise SystemExit('--set force_limit_n: give the force limit with --limit')
         out[key] = yaml.safe_load(value)
     return out
 

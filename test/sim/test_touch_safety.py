@@ -194,3 +194,5 @@ def test_touch_safety_bench_set_overrides_every_configuration():
     for bad in (['contact_cone=45'], ['contact_normal_cone_deg']):
         with pytest.raises(SystemExit, match='expected KEY=VALUE'):
             bench.parse_sets(bad)
+    with pytest.raises(SystemExit, match='--limit'):
+        bench.parse_sets(['force_limit_n=30'])
