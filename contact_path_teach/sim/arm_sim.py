@@ -234,7 +234,11 @@ class ArmSimulator:
     """The scenario's scene in MuJoCo with a PD joint follower and joint sensors."""
 
     def __init__(self, scenario: Scenario, params: SimParams | None = None,
-                 model_path: str | Path | None = None, scene_path: str | Path | None = None):
+                 model_path: str | Path | None = None, scene_path: str | Path | None = None,
+                 edit_scene: Callable[[str], str] | None = None):
+        """``edit_scene``: changes the scene's MJCF text for MuJoCo alone, after the arm's
+        model is taken from it (what-if benches: bench/compliant_obstacles.py mounts the
+        obstacles on springs); the arm's joints and sensors must stay as they are."""
         self.scenario = scenario
         self.spec = load_arm(scenario.arm)
         self.params = (params or SimParams()).for_arm(self.spec)
@@ -242,7 +246,11 @@ class ArmSimulator:
             raise ValueError(f"torque_source must be 'joint_sensor' or 'motor', "
                              f'got {self.params.torque_source!r}')
         self.scene_path = write_scene(scenario, scene_path, model_path)
-        self.model = mujoco.MjModel.from_xml_path(str(self.scene_path))
+        mujoco_scene = self.scene_path
+        if edit_scene is not None:      # beside the scene: the same relative asset paths
+            mujoco_scene = self.scene_path.with_name(f'{self.scene_path.stem}_edited.xml')
+            mujoco_scene.write_text(edit_scene(self.scene_path.read_text()))
+        self.model = mujoco.MjModel.from_xml_path(str(mujoco_scene))
         self.data = mujoco.MjData(self.model)
         if self.spec.is_urdf and model_path is None:
             # the URDF the scene was imported from: same kinematics and masses

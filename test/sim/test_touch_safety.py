@@ -176,12 +176,7 @@ def test_in_process_loop_keeps_both_sides_report_keys():
 def test_touch_safety_bench_set_overrides_every_configuration():
     """bench/touch_safety.py --set: a sim parameter on top of each configuration, results
     kept apart by name; a key that is not a sim parameter is refused by name."""
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).resolve().parents[2] / 'bench' / 'touch_safety.py'
-    spec = importlib.util.spec_from_file_location('touch_safety_under_test', path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = _bench('touch_safety')
     sets = bench.parse_sets(['contact_normal_cone_deg=45', 'fast_factor=3'])
     assert sets == {'contact_normal_cone_deg': 45, 'fast_factor': 3}
     assert bench.config_key('safe', sets) == 'safe[contact_normal_cone_deg=45][fast_factor=3]'
@@ -196,3 +191,34 @@ def test_touch_safety_bench_set_overrides_every_configuration():
             bench.parse_sets(bad)
     with pytest.raises(SystemExit, match='--limit'):
         bench.parse_sets(['force_limit_n=30'])
+
+
+def _bench(name):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[2] / 'bench' / f'{name}.py'
+    spec = importlib.util.spec_from_file_location(f'{name}_under_test', path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_obstacle_on_a_spring_mount_bounds_the_toggle():
+    """bench/compliant_obstacles.py: ArmSimulator's edit_scene mounts arm04's column on
+    three 25 N/mm slide joints for MuJoCo alone; the arm's joints keep their addresses, the
+    column gives way under the touch, and the toggle that presses 472 N against the rigid
+    column (the default profile) stays under 10 N: the spring, not the normal mass, sets the
+    force (F = v sqrt(m k))."""
+    bench = _bench('compliant_obstacles')
+    scenario = load_scenario('config/scenarios/arm04.yaml')
+    rigid = ArmSimulator(scenario, SimParams())
+    sprung = ArmSimulator(scenario, SimParams(), edit_scene=bench.mount_obstacles(25e3, 0.5))
+    assert sprung.model.nq == rigid.model.nq + 3
+    assert list(sprung.qadr) == list(rigid.qadr) and list(sprung.tau_adr) == list(rigid.tau_adr)
+    assert sprung.model.geom('obstacle/column').bodyid == sprung.model.body('mount0').id
+    hard = bench.first_pass('config/scenarios/arm04.yaml', SimParams(), None, 0.5)
+    soft = bench.first_pass('config/scenarios/arm04.yaml', SimParams(), 25e3, 0.5)
+    assert hard['detected'] and soft['detected']
+    assert hard['peak_force_n'] > 200.0 > 10.0 > soft['peak_force_n'] > 1.0
+    with pytest.raises(ValueError, match='no obstacle'):
+        bench.mount_obstacles(25e3, 0.5)('<mujoco><worldbody></worldbody></mujoco>')
