@@ -26,7 +26,6 @@ import sys
 
 import numpy as np
 
-from contact_path_teach.core.trajectory import path_trajectory
 from contact_path_teach.runner import load_params
 from contact_path_teach.scenarios import load_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator
@@ -69,9 +68,7 @@ def first_pass(path: Path, params, stiffness: float | None, mass: float) -> dict
     sim = ArmSimulator(scenario, params,
                        edit_scene=mount_obstacles(stiffness, mass) if stiffness else None)
     q0, _ = sim.arm.ik_tool_down(scenario.waypoints[0])
-    sim.reset(q0)
-    traj = path_trajectory(sim.arm, scenario.waypoints, sim.params.hand_speed, sim.dt, q0)
-    result = sim.follow(traj, sim.params.detector())
+    result = sim.follow_path(scenario.waypoints, q0)
     out = {'scenario': scenario.name, 'stiffness_n_per_m': stiffness,
            'detected': result.contact is not None, 'sim_time_s': sim.time}
     if sim.touches.touches:

@@ -117,6 +117,8 @@ def tables(results: dict, files: list[Path], configs: list[str], limits: list[fl
         for lim in limits:
             sel = [results.get(f'{c}|{lim:g}|{k}') for k in keys]
             runs[(c, lim)] = [r for r in sel if r is not None]
+    # every touch of each (config, limit)'s sessions, gathered once for all the tables
+    touches_of = {key: [t for r in rs for t in r['touches']] for key, rs in runs.items()}
     lines.append(f'{len(files)} scenarios; joint-space cost, default optimiser\n')
     lines.append('| config | limit [N] | sessions | solved | corrections | sim time [s] | '
                  'against default | touches over the limit | largest touch [N] |')
@@ -128,7 +130,7 @@ def tables(results: dict, files: list[Path], configs: list[str], limits: list[fl
                       if l2 == lim and c2.split('[')[0] == 'default'), [])
         ratio = (sum(r['sim_time_s'] for r in rs) / sum(r['sim_time_s'] for r in today)
                  if len(today) == len(rs) and today else None)
-        touches = [t for r in rs for t in r['touches']]
+        touches = touches_of[(c, lim)]
         over = sum(t['peak_force_n'] > lim for t in touches)
         lines.append(f"| {c} | {lim:g} | {len(rs)} | {sum(r['success'] for r in rs)} | "
                      f"{sum(r['corrections'] for r in rs)} | "
@@ -139,7 +141,7 @@ def tables(results: dict, files: list[Path], configs: list[str], limits: list[fl
     lines.append('| config | limit [N] | link | touches | median | 95 % | max | over the limit |')
     lines.append('|---|---|---|---|---|---|---|---|')
     for (c, lim), rs in runs.items():
-        touches = [t for r in rs for t in r['touches']]
+        touches = touches_of[(c, lim)]
         for link in sorted({t['link'] for t in touches}):
             f = [t['peak_force_n'] for t in touches if t['link'] == link]
             lines.append(f'| {c} | {lim:g} | {link} | {len(f)} | {statistics.median(f):.1f} | '
@@ -153,7 +155,7 @@ def tables(results: dict, files: list[Path], configs: list[str], limits: list[fl
                  'largest force before detection [N] |')
     lines.append('|---|---|---|---|---|---|---|---|')
     for (c, lim), rs in runs.items():
-        touches = [t for r in rs for t in r['touches']]
+        touches = touches_of[(c, lim)]
         det = [t for t in touches if t['detected_s'] is not None]
         fd = [t['force_at_detection_n'] for t in det]
         dl = [t['detection_delay_ms'] for t in det]
@@ -173,7 +175,7 @@ def tables(results: dict, files: list[Path], configs: list[str], limits: list[fl
     lines.append('| config | limit [N] | phase | touches | detected | max force [N] |')
     lines.append('|---|---|---|---|---|---|')
     for (c, lim), rs in runs.items():
-        touches = [t for r in rs for t in r['touches']]
+        touches = touches_of[(c, lim)]
         for phase in ('follow', 'retract', 'hold', 'return', 'reset'):
             sel = [t for t in touches if t['phase'] == phase]
             if sel:

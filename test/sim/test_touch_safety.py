@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from contact_path_teach.core.errors import ScenarioError
-from contact_path_teach.core.trajectory import path_trajectory, retime
+from contact_path_teach.core.trajectory import retime
 from contact_path_teach.runner import load_params, run_session, sim_params_from_mapping
 from contact_path_teach.scenarios import load_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator, GroundTruthContact, SimParams
@@ -20,9 +20,7 @@ def _first_follow(name, params):
     scenario = load_scenario(f'config/scenarios/{name}.yaml')
     sim = ArmSimulator(scenario, params)
     q0, _ = sim.arm.ik_tool_down(scenario.waypoints[0])
-    sim.reset(q0)
-    traj = path_trajectory(sim.arm, scenario.waypoints, params.hand_speed, sim.dt, q0)
-    return sim, sim.follow(traj, sim.params.detector())
+    return sim, sim.follow_path(scenario.waypoints, q0)
 
 
 def test_touch_log_follows_one_touch_from_first_step_to_detection():
