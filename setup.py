@@ -1,10 +1,23 @@
 """ament_python packaging: `ros2 run contact_path_teach <node>` finds lib/contact_path_teach/."""
 
-from glob import glob
+import os
 
 from setuptools import find_packages, setup
 
 package_name = 'contact_path_teach'
+
+
+def share_files(*folders):
+    """data_files for every file under these folders, in share/<package>/<same folder>."""
+    entries = {}
+    for folder in folders:
+        for root, dirs, files in os.walk(folder):
+            dirs[:] = sorted(d for d in dirs if d != '__pycache__')
+            if files:
+                entries.setdefault(os.path.join('share', package_name, root), []).extend(
+                    sorted(os.path.join(root, name) for name in files))
+    return sorted(entries.items())
+
 
 setup(
     name=package_name,
@@ -13,11 +26,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
-        ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
-        ('share/' + package_name + '/config/arms', glob('config/arms/*.yaml')),
-        ('share/' + package_name + '/models', glob('models/*.xml') + glob('models/*.urdf')),
-        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        *share_files('config', 'launch', 'models'),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'mujoco', 'pin', 'rosbags',
                       'matplotlib', 'cma', 'example-robot-data', 'numba'],
