@@ -16,7 +16,7 @@ For each noise level (none, realistic, twice realistic):
 
 Then the force limit: the same sessions (realistic noise) with the mechanism off (no speed limit,
 no retract), with the earlier hand-speed cap and with every touch point under its own
-permissible speed (the safe profile, issue 13), at the default limit and at a limit below the
+permissible speed (the safe profile), at the default limit and at a limit below the
 uncapped peak.
 
 Realistic noise (sources, also in contact_path_teach/sim/arm_sim.py):

@@ -1,4 +1,4 @@
-# The safe profile: config/teaching.yaml with every opt-in extension on (issue 13): every point
+# The safe profile: config/teaching.yaml with every opt-in extension on: every point
 # of the arm that can touch held under its own permissible speed (ISO/TS 15066 Annex A,
 # core/speed_limit.py; the retract and the return included) instead of the hand speed cap,
 # and gentle-touch detection (5 samples over a threshold within 100, or the low-passed

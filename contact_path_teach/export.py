@@ -128,7 +128,7 @@ def _from_report(report: dict[str, Any]) -> TrajectoryCommand:
     sim = sim.for_arm(spec, arm.nq)
     if 'speed_limit' not in (report.get('sim_parameters') or {}):
         from dataclasses import replace
-        sim = replace(sim, speed_limit='hand')     # a report from before issue 13: hand cap
+        sim = replace(sim, speed_limit='hand')     # a report without speed_limit: hand cap
     from contact_path_teach.sim.arm_sim import free_space_speed_limit
     limiter = free_space_speed_limit(spec.name, bool(report.get('holds_object')), sim)
     follower = PathFollower(arm, 0.001, FollowerParams.from_sim(sim),

@@ -10,7 +10,7 @@ time and adds each to the paper's.
 
 An extension added elsewhere joins the profile and the ablation by being listed here (or
 given to ``register``). An opt-in extension (``on`` given: the settings that switch it on) is
-off in config/teaching.yaml and on in the ``safe`` profile (config/safe.yaml): issue 13's
+off in config/teaching.yaml and on in the ``safe`` profile (config/safe.yaml):
 ``point_speed_limit``, ``windowed_debounce`` and ``low_pass``; the ablation adds it to the
 default instead of taking it away.
 """
@@ -60,13 +60,13 @@ EXTENSIONS: list[Extension] = [
     Extension('speed_cap', 'hand speed capped by the contact force limit',
               {'sim.force_limit_n': 1e9}),
     Extension('point_speed_limit', 'every point of the arm that can touch under its own '
-              'permissible speed (issue 13; off: the hand speed cap)',
+              'permissible speed (off: the hand speed cap)',
               {'sim.speed_limit': 'hand'}, ('speed_cap',), {'sim.speed_limit': 'points'}),
     Extension('windowed_debounce', '5 samples over a threshold within 100 confirm a contact '
-              '(issue 13; paper: 5 in a row)', {'sim.debounce_window': 5},
+              '(paper: 5 in a row)', {'sim.debounce_window': 5},
               on={'sim.debounce_window': 100}),
     Extension('low_pass', 'or the low-passed contact torque over 0.7 of a threshold for 5 '
-              'samples (issue 13)', {'sim.filter_factor': 0.0}, on={'sim.filter_factor': 0.7}),
+              'samples', {'sim.filter_factor': 0.0}, on={'sim.filter_factor': 0.7}),
     Extension('batch_search', 'batched global-then-local search (paper: Nelder-Mead, its '
               'simplex)', {'optimizer': PAPER_OPTIMIZER}),
     Extension('g6_limits', 'G6: joint limits, base axis, tool-down workspace',
@@ -170,7 +170,7 @@ def settings(on: Iterable[str] | None = None, params_file: str | Path | None = N
 
 def profile(name: str, params_file: str | Path | None = None) -> Settings:
     """``default``, ``paper`` (every extension off) or ``safe`` (the default and every
-    opt-in extension: issue 13's speed limit for every touch point and gentle-touch
+    opt-in extension: the speed limit for every touch point and gentle-touch
     detection)."""
     if name not in PROFILES:
         raise ScenarioError(f'unknown profile {name!r}; choose from {list(PROFILES)}')

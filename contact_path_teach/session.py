@@ -540,7 +540,7 @@ def _session_report(scenario: Scenario, method: str, optimizer: str, params_file
 
 def _touches(sim: dict[str, Any], follower: dict[str, Any], contacts: Sequence[Contact]
              ) -> tuple[list[dict[str, Any]] | None, dict[str, Any] | None]:
-    """The simulator's touch log (issue 13, ground truth) with each touch's phase from the
+    """The simulator's touch log (ground truth) with each touch's phase from the
     follower's commands and its detection from the contacts the detector confirmed."""
     state = sim.get('touch_log')
     if state is None:

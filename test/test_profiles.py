@@ -19,7 +19,7 @@ from contact_path_teach.scenarios import load_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator, SimParams
 
 DATA = Path(__file__).resolve().parent / 'data'
-# the default before issue 14 (commit 9a52276): its extensions, none of the newer ones
+# the default of commit 9a52276: its extensions, none of the newer ones
 BEFORE_14 = ['inverse_dynamics', 'backoff', 'speed_cap', 'batch_search', 'g6_limits',
              'feasibility_retries', 'repeats']
 

@@ -40,7 +40,7 @@ ARM_CELLS = sorted((Path(__file__).parents[1] / 'config' / 'scenarios').glob('[a
 
 @pytest.mark.parametrize('path', ARM_CELLS, ids=lambda p: p.stem)
 def test_arm_contact_cells_are_well_posed(path):
-    """arm01-04 and graze01 (issue 13): start and goal 15 mm clear, the taught path's first
+    """arm01-04 and graze01: start and goal 15 mm clear, the taught path's first
     contact on the part named, the witness path 15 mm clear."""
     scenario = load_scenario(path)
     sim = ArmSimulator(scenario)

@@ -1,6 +1,6 @@
 """The arm's own volume as capsules, posed for whole batches of joint configurations.
 
-Extension, not in the paper (issue 14): the costs of the paper live in hand space or in the
+Extension, not in the paper: the costs of the paper live in hand space or in the
 space of a few joints, so a correction that clears a contact of the hand can bring the forearm
 onto the same obstacle. The body cost (``costs.py``, G7) needs where every part of the arm is
 along a candidate path: this module gives each collision geometry of the robot description as

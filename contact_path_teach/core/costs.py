@@ -67,10 +67,10 @@ class CostParams:
     a_limits: float = 50.0          # steepness [1/rad]
     limit_margin: float = 0.1       # the penalty is 0.5 this far inside a limit [rad]
     inner_radius: float = 0.15      # ... and this close to the base axis (joint 1 spins) [m]
-    # Extension (issue 14): a contact within sigma/2 of earlier ones of its space counts
+    # Extension: a contact within sigma/2 of earlier ones of its space counts
     # 1 + repeat_gain * (their number) times (repeat_weights); 0 = the paper's plain max
     repeat_gain: float = 1.0
-    # Extension (issue 14), G7, the body cost: every part of the arm keeps clear of where each
+    # Extension, G7, the body cost: every part of the arm keeps clear of where each
     # contact puts an obstacle (core/body.py contact_obstacles); alpha_body = 0 = off
     alpha_body: float = 30.0        # weight of G7, the chance of meeting a known obstacle
     a_body: float = 100.0           # steepness of G7 in the clearance [1/m]
@@ -82,20 +82,20 @@ class CostParams:
     # the side of the touching part G7 puts the obstacle on: the force estimated from the
     # joint torques (true), or the way the part was moving (false)
     push_direction: bool = True
-    # Extension (issue 14): the arm's sweep on every executed pass (and its start and goal
+    # Extension: the arm's sweep on every executed pass (and its start and goal
     # poses) is known free: G7's obstacle pieces inside it are dropped (core/body.py refute)
     free_space: bool = True
-    # Extension (issue 14): a contact that pushed down (within plane_angle of gravity) puts a
+    # Extension: a contact that pushed down (within plane_angle of gravity) puts a
     # horizontal surface of plane_radius across under the touching part in G7; 0 = off
     plane_radius: float = 0.3       # [m]
     plane_angle: float = 0.5235987756   # pi/6 [rad]
-    # Extension (issue 14): below the lowest point the arm has been (its start and goal poses
+    # Extension: below the lowest point the arm has been (its start and goal poses
     # and every executed pass), less below_margin, G7 has a soft surface of below_weight:
     # things rest on surfaces, and the space under what is known free is the likeliest to
     # hold one; 0 = off
     below_weight: float = 0.5
     below_margin: float = 0.02      # [m]
-    # Extension (issue 14), G8: a path that touched touches again where it did (the scene
+    # Extension, G8: a path that touched touches again where it did (the scene
     # does not move): L gets alpha_tabu exp(-d^2 / 2 tabu_width^2) for each followed path that
     # ended in a contact, d the RMS distance of the via points from its; 0 = off
     alpha_tabu: float = 20.0

@@ -3,7 +3,7 @@
 ``PathFollower`` is what sits between the planner and a real arm's controller (a ros2_control
 ``joint_trajectory_controller``: it only takes timed joint trajectories and reports joint
 states). It turns control points into the spline's tool-down IK, timed at the hand speed (at
-most the force limit's speed cap; with ``speed_limit: points``, issue 13, every point of the
+most the force limit's speed cap; with ``speed_limit: points``, every point of the
 arm that can touch under its own permissible speed, retract and return included), and sends
 it as one trajectory; on a contact it sends the stop at once - a trajectory from where the arm
 was at the confirming sample back ``backoff_m`` along the path, then held ``settle_s``
@@ -48,7 +48,7 @@ __all__ = ['AttemptRecord', 'FollowerError', 'FollowerParams', 'FollowerStatus',
            'StopRecord', 'IDLE', 'FOLLOWING', 'STOPPED', 'RETURNING', 'REACHED', 'STATE_NAMES',
            'SPEED_LIMITS', 'capped', 'command_from_trajectory']
 
-# how the force limit is kept (issue 13): 'points' every point of the arm that can touch under
+# how the force limit is kept: 'points' every point of the arm that can touch under
 # its own permissible speed (core/speed_limit.py, given to the follower as ``speed_limit``),
 # 'hand' the hand speed capped at force_limit_n / impact_force_per_speed, 'off' no limit
 SPEED_LIMITS = ('points', 'hand', 'off')
@@ -216,8 +216,8 @@ class PathFollower:
                  clock: Callable[[], int] = time.monotonic_ns,
                  speed_limit: SpeedLimit | None = None) -> None:
         self.arm = arm
-        # (q, dq/ds) -> largest path speed per sample: the point speed limit (issue 13,
-        # core.speed_limit.PointSpeedLimit.path_speed_limits), used with speed_limit 'points'
+        # (q, dq/ds) -> largest path speed per sample: the point speed limit
+        # (core.speed_limit.PointSpeedLimit.path_speed_limits), used with speed_limit 'points'
         self.speed_limit = speed_limit
         self.dt = float(dt)
         self.dt_ns = int(round(self.dt * 1e9))
@@ -340,7 +340,7 @@ class PathFollower:
         """``traj`` timed to keep the force limit (``params.speed_limit``): every touch point
         under its permissible speed ('points', with ``speed_limit``), or the hand under the
         hand speed cap ('hand'; ``cap`` False: the hand speed as it is, for the retract and the
-        return, as before issue 13); 'off' as it is."""
+        return); 'off' as it is."""
         p = self.params
         if p.speed_limit == 'points' and self.speed_limit is not None:
             return limit_speed(traj, self.speed_limit, p.ramp_s)

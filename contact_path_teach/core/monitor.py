@@ -1,7 +1,7 @@
 """Contact detection on a stream of joint samples (method.md section 3): the contact_detector
 node and the in-process loop both feed this one object, so both decide on the same samples.
 
-Per sample: tau_c (core ContactTorque), threshold + debounce (ContactDetector: with issue 13's
+Per sample: tau_c (core ContactTorque), threshold + debounce (ContactDetector: with the
 windowed debounce, fast factor and low-passed channel when ``window``, ``fast_factor``,
 ``filter_*`` are given; SimParams.monitor_options), and on the
 sample that confirms a contact its part and link (classify_contact). ``arm(from_ns)`` starts an

@@ -139,7 +139,7 @@ def batch_search(obj: PathObjective, v0: np.ndarray,
        scale of sigma_x = 0.05 m (test_optimizers.py has a recorded case); shifts of the
        cost's own size and beyond see past it. The 0.3 m shift came with G7, whose obstacles
        along a whole link are wider than one contact's g1: without it 146 instead of 140
-       corrections on the patterns and generated seeds 1, 2 (README, issue 14).
+       corrections on the patterns and generated seeds 1, 2 (README).
     2. Compass (pattern) search from there, one batch per iteration: every +-step move of
        each coordinate; the Hooke-Jeeves pattern move x + k (x - x_prev) for each k in
        ``pattern_lengths``; the previous iteration's improving coordinate moves merged into

@@ -287,7 +287,7 @@ class TeachingSession:
                  on_event: Callable[[str, dict[str, Any]], None] | None = None,
                  speed_limit: Any = None) -> None:
         self.arm = arm
-        self.speed_limit = speed_limit     # PathFollower's point speed limit (issue 13)
+        self.speed_limit = speed_limit     # PathFollower's point speed limit
         self.planner = planner
         self.monitor = monitor
         self.follower_params = follower_params or FollowerParams()

@@ -174,7 +174,7 @@ class FollowerNode(Node):
         self.reader = JointStateReader(names, need_effort=False)
         limit = None
         if self.params.speed_limit == 'points':
-            # every touch point under its permissible speed (issue 13): the arm's own model
+            # every touch point under its permissible speed: the arm's own model
             try:
                 # the node's speed_limit parameter may differ from params_file's sim:
                 limiter = free_space_speed_limit(arm.spec.name, arm.held_object_length > 0,

@@ -10,7 +10,7 @@ drives it, as it drives a real arm. ``robot_description`` is the arm's URDF, as 
 robot_state_publisher offers it. Only a simulator has the extras: ``/clock``, ``sim/scene``
 (the compiled MJCF scene with the obstacles, latched) and ``sim/ground_truth`` (MuJoCo's
 contact list at every step with an arm-scene contact, JSON), for reports and pictures only,
-and the touch log (issue 13, sim/touches.py) in sim_state.json: the session report gives each
+and the touch log (sim/touches.py) in sim_state.json: the session report gives each
 touch its phase and detection from the follower's and the planner's records.
 
 Time: the simulation steps only while the controller has trajectory points ahead and then

@@ -121,7 +121,7 @@ class SimParams:
                                self.fast_factor, self.filter_samples, self.filter_factor)
 
     def monitor_options(self) -> dict:
-        """The detector extensions (issue 13) as ContactMonitor keyword arguments."""
+        """The opt-in detector extensions as ContactMonitor keyword arguments."""
         return {'window': self.debounce_window, 'fast_factor': self.fast_factor,
                 'filter_samples': self.filter_samples, 'filter_factor': self.filter_factor}
 

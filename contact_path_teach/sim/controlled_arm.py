@@ -13,7 +13,7 @@ trajectory ahead (``run`` returns when the last point has been commanded) and wa
 next command with time standing still, so nothing of the arm's behaviour depends on how long
 the planner or the DDS transport took. MuJoCo's contact list is logged at every step with a
 contact (``truth``): ground truth for reports, never seen by the nodes that decide; the same
-contacts go to the simulator's touch log (``sim.touches``, sim/touches.py: issue 13's touch
+contacts go to the simulator's touch log (``sim.touches``, sim/touches.py: the touch
 accounting), in the phase ``phase_of(stamp_ns)`` names (the follower's ``touch_phase``).
 """
 

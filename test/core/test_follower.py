@@ -152,7 +152,7 @@ def test_a_too_fast_trajectory_is_not_sent(arm):
 
 
 def test_the_point_speed_limit_times_path_retract_and_return(arm):
-    """speed_limit 'points' (issue 13): the follower times with the limit it is given - the
+    """speed_limit 'points': the follower times with the limit it is given - the
     path, the retract and the return - and names the phases for the touch log."""
     slow = 0.02                                                 # [m/s] everywhere
 

@@ -64,7 +64,7 @@ def test_session_matches_inprocess(sessions):
 
 
 def test_touch_log_matches_inprocess(sessions):
-    """Issue 13's touch accounting over the node suite: the simulator logs every touch (no
+    """Touch accounting over the node suite: the simulator logs every touch (no
     subscription: sim_state.json), the report gives each its phase from the follower's
     commands and its detection from the planner's contacts - as the in-process loop does."""
     ros, inproc, _, _ = sessions

@@ -28,7 +28,7 @@ def _first_contact(scenario, point_period_s, joint_names=None):
     fparams = replace(FollowerParams.from_sim(params), point_period_s=point_period_s)
     # the follower names the model's joints in model order; the controller takes them by name
     # in its own order
-    # timed as ArmSimulator.follow times it (the point speed limit, issue 13)
+    # timed as ArmSimulator.follow times it (the point speed limit)
     limit = sim.speed_limiter.path_speed_limits if sim.speed_limiter is not None else None
     follower = PathFollower(sim.arm, sim.dt, fparams, send=arm.command, speed_limit=limit)
     found = []

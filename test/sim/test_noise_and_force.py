@@ -1,4 +1,4 @@
-"""Sensor noise (realistic level) and the contact force limit (sim/arm_sim.py, issue 6)."""
+"""Sensor noise (realistic level) and the contact force limit (sim/arm_sim.py)."""
 
 from dataclasses import replace
 
@@ -57,7 +57,7 @@ def test_pattern_solved_with_realistic_noise():
 
 def test_low_force_limit_keeps_the_peak_force_under_it():
     """pattern04's upper arm meets its pipe at 58 N uncapped; a 30 N limit caps the hand
-    speed (``speed_limit: hand``, the cap before issue 13; the point limit: test_touch_safety).
+    speed (``speed_limit: hand``, the hand cap; the point limit: test_touch_safety).
 
     Tolerance: 5 % over the limit (the cap uses the worst impact force per speed measured on
     the built-in patterns, 1200 N s/m, and pattern04 is that worst case).

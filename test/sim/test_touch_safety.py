@@ -1,4 +1,4 @@
-"""Safe touches (issue 13): touch accounting, the point speed limit in MuJoCo, light touches."""
+"""Safe touches: touch accounting, the point speed limit in MuJoCo, light touches."""
 
 from dataclasses import replace
 
@@ -154,9 +154,9 @@ def test_the_earlier_cap_is_still_selectable():
 
 
 def test_in_process_loop_keeps_both_sides_report_keys():
-    """After the merge of issue 12/14: the follower (core/follower.py) times the paths under
+    """The follower (core/follower.py) times the paths under
     the point limit, the touch log is filled where MuJoCo steps (sim/controlled_arm.py) with
-    the follower's phases, and the report has main's keys and issue 13's."""
+    the follower's phases, and the report has the session keys and the touch keys."""
     report, result = run_session(load_scenario('config/scenarios/pattern04.yaml'), 'joint',
                                  sim_params=replace(load_params()[1], **SAFE))
     for key in ('touches', 'touch_summary', 'stops', 'per_obstacle', 'part_agreement'):
