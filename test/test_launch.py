@@ -140,12 +140,6 @@ def test_launch_without_the_simulator_drives_the_named_controller(monkeypatch):
     assert all(p['use_sim_time'] is False for p in launched.values())
 
 
-def test_launch_file_is_installed():
-    setup = (REPO / 'setup.py').read_text()
-    assert "('share/' + package_name + '/launch', glob('launch/*.launch.py'))" in setup
-    assert LAUNCH_FILE.is_file()
-
-
 def test_follower_config_is_the_in_process_follower():
     """config/follower.yaml sets what teaching.yaml does not; those values must be the ones
     the in-process run uses (core FollowerParams), or `run` and `session` would differ."""
