@@ -1,7 +1,7 @@
 """What each extension buys: the default without it, and the paper's method with it.
 
     python bench/ablation.py [--out out/ablation] [--set patterns --set gen:1:60 ...]
-                             [--method joint --method hand] [--config NAME ...]
+                             [--method joint --method hand] [--config NAME ...] [--data FILE]
     python bench/ablation.py --table out/ablation     # the table again from the records
 
 Configurations (contact_path_teach/profiles.py, one list of extensions): ``default`` (every
@@ -29,6 +29,7 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sessions  # noqa: E402
 
+from contact_path_teach.bench_data import bench_command, write_bench_data  # noqa: E402
 from contact_path_teach.profiles import EXTENSIONS, default_extensions, settings, write_params  # noqa: E402
 
 DEFAULT_SETS = ('patterns', 'gen:1:60', 'gen:2:60')
@@ -91,6 +92,43 @@ def table(rows: list[dict[str, Any]]) -> str:
     return '\n'.join(lines)
 
 
+def slim(record: dict[str, Any]) -> dict[str, Any]:
+    """What the ablation's result file keeps of a session record (sessions.stats needs it)."""
+    return {'scenario': record['scenario'], 'success': record['success'],
+            'corrections': record['corrections'], 'per_obstacle': record['per_obstacle'],
+            'contacts': [{'obstacle': c['obstacle']} for c in record['contacts']],
+            'optimization_ms': record['optimization_ms'],
+            'total_sim_time_s': record['total_sim_time_s'], 'wall_time_s': record['wall_time_s']}
+
+
+def tables(records: dict[str, Any]) -> str:
+    """One row per configuration, each method's figures side by side, from the sessions."""
+    methods = records['methods']
+    labels = list(dict.fromkeys(r['label'] for r in records['rows']))
+    head = '| configuration |' + ''.join(
+        f' {m}: solved | corrections | per obstacle max | sim time [s] |' for m in methods) + \
+        f' ms/correction ({methods[0]}, median) |'
+    lines = [head, '|---|' + '---|' * (4 * len(methods) + 1)]
+    for label in labels:
+        cells = []
+        first_ms = None
+        for m in methods:
+            row = next((r for r in records['rows'] if r['label'] == label and r['method'] == m),
+                       None)
+            if row is None:
+                cells += ['-'] * 4
+                continue
+            st = sessions.stats(row['runs'])
+            if first_ms is None:
+                first_ms = st['ms_per_correction_median']
+            cells += [f'{st["solved"]}/{st["sessions"]}', str(st['corrections']),
+                      str(st['per_obstacle_max']), f'{st["sim_time_s"]:.0f}']
+        name = f'**{label}**' if label in ('default', 'paper') else label
+        lines.append(f'| {name} | ' + ' | '.join(cells) +
+                     f' | {"-" if first_ms is None else f"{first_ms:.0f}"} |')
+    return '\n'.join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--out', default='out/ablation')
@@ -100,6 +138,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='only these configuration labels (default: all)')
     ap.add_argument('--gen-root', default=str(sessions.REPO / 'out' / 'gen'))
     ap.add_argument('--table', metavar='DIR', help='no runs: the table from DIR/ablation.json')
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the sessions with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
     if args.table:
         data = json.loads((Path(args.table) / 'ablation.json').read_text())
@@ -132,7 +173,8 @@ def main(argv: list[str] | None = None) -> int:
             shown = _shown(on_set, every)
             rows.append({'label': label, 'on': shown, 'extensions_on': sorted(on_set),
                          'method': method, 'optimizer': chosen.optimizer,
-                         'stats': sessions.stats(list(recs.values()))})
+                         'stats': sessions.stats(list(recs.values())),
+                         'runs': [slim(r) for r in recs.values()]})
             (out / 'ablation.json').write_text(json.dumps(
                 {'sets': specs, 'methods': methods, 'rows': rows}, indent=1))
     sys.stderr.write('\n')
@@ -140,6 +182,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f'\n{len(files)} scenarios ({", ".join(specs)}) x {len(methods)} methods x '
           f'{len(configs)} configurations, one session at a time: '
           f'{time.perf_counter() - t0:.0f} s')
+    if args.data:
+        write_bench_data(args.data, {'sets': specs, 'methods': methods, 'rows': rows},
+                         bench_command())
+        print(f'records written to {args.data}')
     return 0
 
 

@@ -1,11 +1,12 @@
 """What if the obstacle gives: the first taught pass with every obstacle on a spring mount.
 
     python bench/compliant_obstacles.py [--scenarios config/scenarios/arm03.yaml ...] \\
-        [--stiffness 10000 --stiffness 25000 ...] [--mass 0.5] [--json out/compliant.json]
+        [--stiffness 10000 --stiffness 25000 ...] [--mass 0.5] [--json out/compliant.json] \\
+        [--data FILE]
 
-MuJoCo's contact is a damper scaled by the effective mass along its normal (README, Safe
-touches), so against a rigid obstacle a touch whose normal mass is large (arm03's oblique
-face, arm04's toggle) presses hard however it is timed. ISO/TS 15066 Annex A models the other
+MuJoCo's contact is a damper scaled by the effective mass along its normal (docs/safety.md),
+so against a rigid obstacle a touch whose normal mass is large (arm03's oblique face, arm04's
+toggle) presses hard however it is timed. ISO/TS 15066 Annex A models the other
 side of a touch as a spring instead (Table A.3: 10 N/mm for the abdomen to 150 N/mm for the
 skull; 25 the chest, 75 the hand). This bench mounts each obstacle on three slide joints of
 that stiffness (``--mass`` kg moving with it, gravity compensated, 0.2 of critical damping),
@@ -26,6 +27,7 @@ import sys
 
 import numpy as np
 
+from contact_path_teach.bench_data import bench_command, write_bench_data
 from contact_path_teach.runner import load_params
 from contact_path_teach.scenarios import load_scenario
 from contact_path_teach.sim.arm_sim import ArmSimulator
@@ -84,6 +86,21 @@ def _f(x, fmt='.1f') -> str:
     return '-' if x is None else format(x, fmt)
 
 
+def tables(rows: list[dict]) -> str:
+    """One row per scenario, profile and mount: the forces of the touch that peaks highest."""
+    lines = ['| scenario | profile | obstacle | first step [N] | at detection [N] | before '
+             'detection [N] | peak [N] | detected after the first touch [ms] |',
+             '|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        k = r.get('stiffness_n_per_m')
+        what = 'rigid' if k is None else f'{k / 1e3:g} N/mm'
+        lines.append(f"| {r['scenario']} | {r['profile']} | {what} | "
+                     f"{_f(r.get('first_force_n'))} | {_f(r.get('force_at_detection_n'))} | "
+                     f"{_f(r.get('max_undetected_force_n'))} | {_f(r.get('peak_force_n'))} | "
+                     f"{_f(r.get('delay_ms'), '.0f')} |")
+    return '\n'.join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--scenarios', nargs='+', default=DEFAULT_SCENARIOS)
@@ -92,6 +109,9 @@ def main(argv: list[str] | None = None) -> int:
                          '10, 25, 75, 150 N/mm)')
     ap.add_argument('--mass', type=float, default=0.5, help='mass moving with the obstacle [kg]')
     ap.add_argument('--json', default='out/compliant_obstacles.json')
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the records with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
     if args.mass <= 0 or any(k <= 0 for k in args.stiffness or []):
         ap.error('--mass and --stiffness must be > 0')
@@ -100,23 +120,21 @@ def main(argv: list[str] | None = None) -> int:
     safe = Path(__file__).resolve().parents[1] / 'config' / 'safe.yaml'
     profiles = {'safe': load_params(safe)[1], 'default': base}
     rows = []
-    print('| scenario | profile | obstacle | first step [N] | at detection [N] | before '
-          'detection [N] | peak [N] | detected after the first touch [ms] |')
-    print('|---|---|---|---|---|---|---|---|')
     for path in args.scenarios:
         for label, params in profiles.items():
             for k in stiffness:
                 r = first_pass(Path(path), params, k, args.mass)
                 r['profile'] = label
                 rows.append(r)
-                what = 'rigid' if k is None else f'{k / 1e3:g} N/mm'
-                print(f"| {r['scenario']} | {label} | {what} | {_f(r.get('first_force_n'))} | "
-                      f"{_f(r.get('force_at_detection_n'))} | "
-                      f"{_f(r.get('max_undetected_force_n'))} | {_f(r.get('peak_force_n'))} | "
-                      f"{_f(r.get('delay_ms'), '.0f')} |", flush=True)
+                sys.stderr.write(f'\r{len(rows)} first passes ({r["scenario"]} {label})   ')
+    sys.stderr.write('\n')
+    print(tables(rows))
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rows, indent=1))
+    if args.data:
+        write_bench_data(args.data, rows, bench_command(), mass_kg=args.mass)
+        print(f'records written to {args.data}')
     print(f'\nresults: {out}')
     return 0
 

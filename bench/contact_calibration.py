@@ -39,6 +39,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from contact_path_teach.bench_data import bench_command, write_bench_data
 from contact_path_teach.core.errors import UnreachableError
 from contact_path_teach.core.trajectory import JointTrajectory, path_trajectory
 from contact_path_teach.runner import load_params
@@ -152,10 +153,55 @@ def along_paths(scenario: Scenario, params: SimParams) -> list[dict]:
     return rows
 
 
+def _table(rows: list[dict], select) -> tuple[list[str], float]:
+    """Per part: the ratios over the impacts ``select`` picks; and the kappa that bounds them."""
+    lines = ['| part | touches | impacts | F / (m_u v) at the touch, median [1/s] | max | '
+             "F / (the limit's bound at kappa = 1), median | max | pressing touches | "
+             'their largest F [N] | ISO k = F^2 / (m_u v^2), min [N/m] | max |',
+             '|---|---|---|---|---|---|---|---|---|---|---|']
+    for part in PARTS:
+        sel = [r for r in rows if select(r) and r['part'] == part
+               and r['approach_speed_mps'] > 1e-4]
+        if not sel:
+            continue
+        impact = [r for r in sel if r['first_force_n'] >= IMPACT * r['force_n']]
+        press = [r for r in sel if r['first_force_n'] < IMPACT * r['force_n']]
+        mv = [r['approach_effective_mass_kg'] * r['approach_speed_mps'] for r in impact]
+        ratio = [r['force_n'] / x for r, x in zip(impact, mv)] or [float('nan')]
+        need = [r['force_n'] / r['bound_kappa1'] for r in impact] or [float('nan')]
+        k_iso = [r['force_n'] ** 2 / (r['approach_effective_mass_kg'] *
+                                      r['approach_speed_mps'] ** 2) for r in impact] \
+            or [float('nan')]
+        lines.append(f'| {part} | {len(sel)} | {len(impact)} | {statistics.median(ratio):.0f} | '
+                     f'{max(ratio):.0f} | {statistics.median(need):.0f} | {max(need):.0f} | '
+                     f'{len(press)} | {max((r["force_n"] for r in press), default=0):.1f} | '
+                     f'{min(k_iso):.0f} | {max(k_iso):.0f} |')
+    impact = [r for r in rows if select(r) and r['approach_speed_mps'] > 1e-4
+              and r['first_force_n'] >= IMPACT * r['force_n']]
+    kappa = max(r['force_n'] / r['bound_kappa1'] for r in impact)
+    return lines, kappa
+
+
+def tables(rows: list[dict]) -> str:
+    """Controlled head-on touches, then the first touches along the taught paths."""
+    out = []
+    for kind, title in (('controlled', 'Controlled head-on touches (one joint turning)'),
+                        ('path', 'First touches along the taught paths')):
+        lines, kappa = _table(rows, lambda r, kind=kind: r['kind'] == kind)
+        n = sum(1 for r in rows if r['kind'] == kind and r['approach_speed_mps'] > 1e-4
+                and r['first_force_n'] >= IMPACT * r['force_n'])
+        out.append(f'{title}: kappa the limit needs to bound every one of these {n} impacts: '
+                   f'{kappa:.0f} 1/s\n\n' + '\n'.join(lines))
+    return '\n\n'.join(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--scenarios', nargs='*', default=['config/scenarios'])
     ap.add_argument('--json', default='out/contact_calibration.json')
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the records with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
     t_wall = time.perf_counter()
     _, base = load_params()
@@ -189,41 +235,13 @@ def main(argv: list[str] | None = None) -> int:
                                                    np.array(r['joint_velocities']))
         r['bound_kappa1'] = bound
 
-    def table(select, title):
-        print(f'\n{title}\n')
-        print('| part | touches | impacts | F / (m_u v) at the touch, median [1/s] | max | '
-              "F / (the limit's bound at kappa = 1), median | max | pressing touches | "
-              'their largest F [N] | ISO k = F^2 / (m_u v^2), min [N/m] | max |')
-        print('|---|---|---|---|---|---|---|---|---|---|---|')
-        for part in PARTS:
-            sel = [r for r in rows if select(r) and r['part'] == part
-                   and r['approach_speed_mps'] > 1e-4]
-            if not sel:
-                continue
-            impact = [r for r in sel if r['first_force_n'] >= IMPACT * r['force_n']]
-            press = [r for r in sel if r['first_force_n'] < IMPACT * r['force_n']]
-            mv = [r['approach_effective_mass_kg'] * r['approach_speed_mps'] for r in impact]
-            ratio = [r['force_n'] / x for r, x in zip(impact, mv)] or [float('nan')]
-            need = [r['force_n'] / r['bound_kappa1'] for r in impact] or [float('nan')]
-            k_iso = [r['force_n'] ** 2 / (r['approach_effective_mass_kg'] *
-                                          r['approach_speed_mps'] ** 2) for r in impact] \
-                or [float('nan')]
-            print(f'| {part} | {len(sel)} | {len(impact)} | {statistics.median(ratio):.0f} | '
-                  f'{max(ratio):.0f} | {statistics.median(need):.0f} | {max(need):.0f} | '
-                  f'{len(press)} | {max((r["force_n"] for r in press), default=0):.1f} | '
-                  f'{min(k_iso):.0f} | {max(k_iso):.0f} |')
-        impact = [r for r in rows if select(r) and r['approach_speed_mps'] > 1e-4
-                  and r['first_force_n'] >= IMPACT * r['force_n']]
-        kappa = max(r['force_n'] / r['bound_kappa1'] for r in impact)
-        print(f'\nkappa the limit needs to bound every one of these {len(impact)} impacts: '
-              f'{kappa:.0f} 1/s')
-        return kappa
-
-    table(lambda r: r['kind'] == 'controlled', 'Controlled head-on touches (one joint turning)')
-    table(lambda r: r['kind'] == 'path', 'First touches along the taught paths')
+    print(tables(rows))
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({'touches': rows}, indent=1))
+    if args.data:
+        write_bench_data(args.data, rows, bench_command())
+        print(f'records written to {args.data}')
     print(f'\n{len(rows)} touches; {time.perf_counter() - t_wall:.0f} s wall time; wrote {out}')
     return 0
 

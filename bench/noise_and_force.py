@@ -1,7 +1,7 @@
 """Sensor noise and the contact force limit, measured at the default hand speed.
 
     python bench/noise_and_force.py [--hours 1.0] [--json out/noise_and_force.json]
-                                    [--scenarios config/scenarios]
+                                    [--scenarios config/scenarios] [--data FILE]
 
 For each noise level (none, realistic, twice realistic):
 
@@ -45,6 +45,7 @@ import time
 import numpy as np
 
 from contact_path_teach.arms import load_arm
+from contact_path_teach.bench_data import bench_command, write_bench_data
 from contact_path_teach.core.contact import ContactTorque
 from contact_path_teach.core.trajectory import path_trajectory, retime
 from contact_path_teach.runner import load_params, run_session
@@ -127,6 +128,38 @@ def _med_max(values: list[float], fmt: str = '.0f') -> str:
     return f'{statistics.median(values):{fmt}} / {max(values):{fmt}}'
 
 
+def tables(results: dict) -> str:
+    """The noise levels, then the force limit's mechanisms (blocks apart by a blank line)."""
+    limit = results['base_parameters']['force_limit_n']
+    n = len(results['noise'][0]['sessions']['patterns']) if results['noise'] else 0
+    lines = ['| noise | angle std [rad] | torque std [N m] | free motion [h] | false contacts '
+             '(per h) | max abs(tau_c)/threshold, free | detection delay median / max [ms] | '
+             f'peak force median / max [N] (limit {limit:g}) | solved | '
+             'median corrections | sessions: contacts with no touch |',
+             '|---|---|---|---|---|---|---|---|---|---|---|']
+    for row in results['noise']:
+        f, s = row['free_motion'], row['sessions']
+        lines.append(f"| {row['level']} | {row['angle_noise_rad']:g} | "
+                     f"{row['torque_noise_nm']:g} | {f['hours']:.2f} | {f['false_contacts']} "
+                     f"({f['per_hour']:.1f}) | {f['max_ratio']:.2f} | "
+                     f"{_med_max(s['delays_ms'])} | {_med_max(s['peaks_n'])} | "
+                     f"{s['solved']}/{n} | {s['median_corrections']} | {s['false_contacts']} |")
+    lines += ['', '| force limit (realistic noise) | retract [mm] | peak force of each contact, '
+              f'median / max [N] | contacts over {limit:g} N | over {LOW_LIMIT_N:g} N | '
+              'largest touch of any session, returns included [N] | solved | '
+              'median corrections | sim time [s] |', '|---|---|---|---|---|---|---|---|---|']
+    for run in results['force_limit']:
+        over = [sum(f > x for f in run['peaks_n']) for x in (limit, LOW_LIMIT_N)]
+        runs = run['patterns'].values()
+        lines.append(f"| {run['label']} | {run['backoff_m'] * 1e3:g} | "
+                     f"{_med_max(run['peaks_n'], '.1f')} | {over[0]}/{len(run['peaks_n'])} | "
+                     f"{over[1]}/{len(run['peaks_n'])} | "
+                     f"{max(r['max_touch_force_n'] for r in runs):.1f} | "
+                     f"{run['solved']}/{len(runs)} | {run['median_corrections']} | "
+                     f"{sum(r['sim_time_s'] for r in runs):.0f} |")
+    return '\n'.join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--hours', type=float, default=1.0,
@@ -137,6 +170,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--params', default=None,
                     help='teaching.yaml for the noise rows (default: the shipped one; '
                     'config/safe.yaml: the safe profile)')
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the records with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
     t_wall = time.perf_counter()
     _, base = load_params(args.params)
@@ -184,42 +220,15 @@ def main(argv: list[str] | None = None) -> int:
     sys.stderr.write('\n')
     results['wall_time_s'] = time.perf_counter() - t_wall
 
-    print(f'Noise (hand speed {base.hand_speed} m/s; free motion {args.hours:g} h simulated '
-          f'per level; sessions: the {len(scenarios)} patterns, joint-space cost, default '
-          'optimiser):\n')
-    print('| noise | angle std [rad] | torque std [N m] | free motion [h] | false contacts '
-          '(per h) | max abs(tau_c)/threshold, free | detection delay median / max [ms] | '
-          f'peak force median / max [N] (limit {base.force_limit_n:g}) | solved | '
-          'median corrections | sessions: contacts with no touch |')
-    print('|---|---|---|---|---|---|---|---|---|---|---|')
-    for row in results['noise']:
-        f, s = row['free_motion'], row['sessions']
-        print(f"| {row['level']} | {row['angle_noise_rad']:g} | {row['torque_noise_nm']:g} | "
-              f"{f['hours']:.2f} | {f['false_contacts']} ({f['per_hour']:.1f}) | "
-              f"{f['max_ratio']:.2f} | {_med_max(s['delays_ms'])} | "
-              f"{_med_max(s['peaks_n'])} | {s['solved']}/{len(scenarios)} | "
-              f"{s['median_corrections']} | {s['false_contacts']} |")
-    print('\nForce limit (realistic noise; peak = largest MuJoCo contact force of each contact '
-          'attempt; session max = the largest force of any touch, returns included):\n')
-    print('| force limit | retract [mm] | peak force median / max [N] | '
-          f'attempts over {base.force_limit_n:g} N | over {LOW_LIMIT_N:g} N | largest touch of '
-          'any session [N] | solved | median corrections | sim time [s] |')
-    print('|---|---|---|---|---|---|---|---|---|')
-    for run in results['force_limit']:
-        over = [sum(f > limit for f in run['peaks_n'])
-                for limit in (base.force_limit_n, LOW_LIMIT_N)]
-        runs = run['patterns'].values()
-        print(f"| {run['label']} | {run['backoff_m'] * 1e3:g} | "
-              f"{_med_max(run['peaks_n'], '.1f')} | {over[0]}/{len(run['peaks_n'])} | "
-              f"{over[1]}/{len(run['peaks_n'])} | "
-              f"{max(r['max_touch_force_n'] for r in runs):.1f} | "
-              f"{run['solved']}/{len(scenarios)} | {run['median_corrections']} | "
-              f"{sum(r['sim_time_s'] for r in runs):.0f} |")
+    print(tables(results))
     print(f"\n{results['wall_time_s']:.0f} s wall time")
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=1, default=float))
     print(f'wrote {out}')
+    if args.data:
+        write_bench_data(args.data, results, bench_command(), params=args.params)
+        print(f'records written to {args.data}')
     return 0
 
 

@@ -1,6 +1,6 @@
 """Optimisers on the same recorded contact histories: time, evaluations, objective, outcome.
 
-    python bench/optimizers.py out/experiment [--optimizer NAME ...] [--json FILE]
+    python bench/optimizers.py out/experiment [--optimizer NAME ...] [--json FILE] [--data FILE]
 
 For every correction recorded in the experiment's runs (the paper-faithful optimiser's runs by
 default, so every optimiser starts from the same history and the same path being followed), the
@@ -18,6 +18,7 @@ import sys
 
 import numpy as np
 
+from contact_path_teach.bench_data import bench_command, write_bench_data
 from contact_path_teach.core.contact import Contact
 from contact_path_teach.core.errors import UnreachableError
 from contact_path_teach.core.optimizers import OPTIMIZERS, optimize
@@ -35,6 +36,57 @@ def _follows(sim: ArmSimulator, points: np.ndarray, q0: np.ndarray) -> bool:
         return False
 
 
+BASELINE = 'nelder-mead-paper'
+
+
+def summarise(rows: list[dict], opts: list[str] | None = None) -> dict[str, dict]:
+    """Per optimiser: cases, ms median / max, evaluations, objective sum, against the
+    baseline's objective on the same history, corrected paths that succeed, speed-ups."""
+    opts = opts or list(dict.fromkeys(r['optimizer'] for r in rows))
+    base = {(r['scenario'], r['correction']): r['objective'] for r in rows
+            if r['optimizer'] == BASELINE}
+    base_ms = {(r['scenario'], r['correction']): r['ms'] for r in rows
+               if r['optimizer'] == BASELINE}
+    summary = {}
+    for name in opts:
+        sel = [r for r in rows if r['optimizer'] == name]
+        ms = [r['ms'] for r in sel]
+        ref = [base.get((r['scenario'], r['correction']), np.inf) for r in sel]
+        s = summary[name] = {
+            'cases': len(sel), 'ms_median': statistics.median(ms), 'ms_max': max(ms),
+            'evaluations_median': statistics.median(r['evaluations'] for r in sel),
+            'objective_sum': sum(r['objective'] for r in sel),
+            'not_worse_than_baseline': sum(r['objective'] <= b + 1e-3 for r, b in zip(sel, ref)),
+            'within_1pct_of_baseline': sum(r['objective'] <= 1.01 * b for r, b in zip(sel, ref)),
+            'succeeds': sum(r['succeeds'] for r in sel)}
+        if base_ms:
+            # three readings of "x times less": ratio of the medians, median of the ratios on
+            # each history, ratio of the total times
+            per_case = [base_ms[(r['scenario'], r['correction'])] / r['ms'] for r in sel]
+            s.update(speedup_of_medians=statistics.median(base_ms.values()) / s['ms_median'],
+                     speedup_median_per_history=statistics.median(per_case),
+                     speedup_of_totals=sum(base_ms.values()) / sum(ms))
+    return summary
+
+
+def tables(rows: list[dict]) -> str:
+    """The optimisers' table, and their time against the baseline's."""
+    summary = summarise(rows)
+    lines = ['| optimizer | corrections | ms median | ms max | evaluations median | '
+             'objective (sum) | <= baseline | within 1 % of baseline | corrected path succeeds '
+             '| time: baseline / it, ratio of medians; median per history; of totals |',
+             '|---|---|---|---|---|---|---|---|---|---|']
+    for name, s in summary.items():
+        n = s['cases']
+        speed = (f'{s["speedup_of_medians"]:.1f}x; {s["speedup_median_per_history"]:.1f}x; '
+                 f'{s["speedup_of_totals"]:.1f}x') if 'speedup_of_medians' in s else '-'
+        lines.append(f'| {name} | {n} | {s["ms_median"]:.1f} | {s["ms_max"]:.1f} | '
+                     f'{s["evaluations_median"]:.0f} | {s["objective_sum"]:.2f} | '
+                     f'{s["not_worse_than_baseline"]}/{n} | {s["within_1pct_of_baseline"]}/{n} | '
+                     f'{s["succeeds"]}/{n} | {speed} |')
+    return '\n'.join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('experiment', help='an experiment output folder (with runs/*.json)')
@@ -43,6 +95,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='whose recorded histories to replay (optimizer name in run files)')
     ap.add_argument('--method', default='joint')
     ap.add_argument('--json', default=None)
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the records with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
     opts = args.optimizer or ['batch-search', 'nelder-mead-paper']
     runs = sorted(Path(args.experiment, 'runs').glob(f'*_{args.method}_{args.source}.json'))
@@ -74,48 +129,14 @@ def main(argv: list[str] | None = None) -> int:
             done += 1
             sys.stderr.write(f'\r{done}/{cases} {scenario.name} correction {k}      ')
     sys.stderr.write('\n')
-    summary = {}
-    print('| optimizer | corrections | ms median | ms max | evaluations median | '
-          'objective (sum) | <= baseline | within 1 % of baseline | corrected path succeeds |')
-    print('|---|---|---|---|---|---|---|---|---|')
-    base = {(r['scenario'], r['correction']): r['objective'] for r in rows
-            if r['optimizer'] == 'nelder-mead-paper'}
-    for name in opts:
-        sel = [r for r in rows if r['optimizer'] == name]
-        ms = [r['ms'] for r in sel]
-        ref = [base.get((r['scenario'], r['correction']), np.inf) for r in sel]
-        not_worse = sum(r['objective'] <= b + 1e-3 for r, b in zip(sel, ref))
-        within = sum(r['objective'] <= 1.01 * b for r, b in zip(sel, ref))
-        summary[name] = {'cases': len(sel), 'ms_median': statistics.median(ms),
-                         'ms_max': max(ms),
-                         'evaluations_median': statistics.median(r['evaluations'] for r in sel),
-                         'objective_sum': sum(r['objective'] for r in sel),
-                         'not_worse_than_baseline': not_worse,
-                         'within_1pct_of_baseline': within,
-                         'succeeds': sum(r['succeeds'] for r in sel)}
-        s = summary[name]
-        print(f'| {name} | {s["cases"]} | {s["ms_median"]:.1f} | {s["ms_max"]:.1f} | '
-              f'{s["evaluations_median"]:.0f} | {s["objective_sum"]:.2f} | '
-              f'{not_worse}/{len(sel)} | {within}/{len(sel)} | {s["succeeds"]}/{len(sel)} |')
-    if 'nelder-mead-paper' in summary:
-        # three readings of "x times less": ratio of the medians, median of the ratios on each
-        # history, ratio of the total times
-        b = summary['nelder-mead-paper']['ms_median']
-        base_ms = {(r['scenario'], r['correction']): r['ms'] for r in rows
-                   if r['optimizer'] == 'nelder-mead-paper'}
-        for name in opts:
-            sel = [r for r in rows if r['optimizer'] == name]
-            per_case = [base_ms[(r['scenario'], r['correction'])] / r['ms'] for r in sel]
-            total = sum(base_ms.values()) / sum(r['ms'] for r in sel)
-            summary[name].update(speedup_of_medians=b / summary[name]['ms_median'],
-                                 speedup_median_per_history=statistics.median(per_case),
-                                 speedup_of_totals=total)
-            s = summary[name]
-            print(f'{name}: {s["speedup_of_medians"]:.1f}x less time than nelder-mead-paper at '
-                  f'the median; per history {s["speedup_median_per_history"]:.1f}x (median), '
-                  f'in total {total:.1f}x')
+    summary = summarise(rows, opts)
+    print(tables(rows))
     if args.json:
         Path(args.json).write_text(json.dumps({'summary': summary, 'rows': rows}, indent=1))
+    if args.data:
+        write_bench_data(args.data, rows, bench_command(), source=args.source,
+                         method=args.method, experiment=args.experiment)
+        print(f'records written to {args.data}')
     return 0
 
 

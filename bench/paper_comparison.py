@@ -31,6 +31,7 @@ import sys
 
 import numpy as np
 
+from contact_path_teach.bench_data import bench_command, write_bench_data
 from contact_path_teach.core.contact import hand_force
 from contact_path_teach.core.robot import ArmModel
 from contact_path_teach.scenarios import load_scenario
@@ -61,10 +62,75 @@ def clearance_per_hand_move(arm: ArmModel, contact: dict, step: float = 0.005
     return float(-(tau @ dtheta) / force / step)
 
 
+def records_of(runs: list[dict]) -> list[dict]:
+    """Per session: method, scenario kind, solved, corrections, and each arm contact (ground
+    truth) with its link, whether the next contact was on the same obstacle, and (hand-space
+    runs) the touching point's clearance per metre of hand move."""
+    arms: dict[str, ArmModel] = {}
+    out = []
+    for r in runs:
+        contacts = r['contacts']
+        arm_contacts = []
+        for i, c in enumerate(contacts):
+            if c.get('true_part') != 'arm':
+                continue
+            again = i + 1 < len(contacts) and \
+                contacts[i + 1].get('true_obstacle') == c.get('true_obstacle')
+            lever = None
+            if r['method'] == 'hand':
+                if r['scenario_file'] not in arms:
+                    arms[r['scenario_file']] = scenario_arm(load_scenario(r['scenario_file']))
+                lever = clearance_per_hand_move(arms[r['scenario_file']], c)
+            arm_contacts.append({'link': c.get('true_link') or '?', 'again': bool(again),
+                                 'lever': lever})
+        out.append({'method': r['method'], 'scenario': r['scenario'],
+                    'kind': kind(r['scenario']), 'success': bool(r['success']),
+                    'corrections': r['corrections'], 'arm_contacts': arm_contacts})
+    return out
+
+
+def tables(records: list[dict]) -> str:
+    """Per method and scenario kind; then the lever on every arm contact of the hand-space
+    runs (blocks apart by a blank line)."""
+    kinds = sorted({r['kind'] for r in records})
+    lines = ['| method | scenarios | solved | corrections | arm contacts | followed by the same '
+             'obstacle |', '|---|---|---|---|---|---|']
+    for method in ('joint', 'hand'):
+        for k in kinds + ['all']:
+            sel = [r for r in records if r['method'] == method and (k == 'all' or r['kind'] == k)]
+            if not sel:
+                continue
+            arm = [c for r in sel for c in r['arm_contacts']]
+            lines.append(f'| {method} | {k} ({len(sel)}) | {sum(r["success"] for r in sel)} | '
+                         f'{sum(r["corrections"] for r in sel)} | {len(arm)} | '
+                         f'{sum(c["again"] for c in arm)} |')
+    levers: dict[str, list[float]] = defaultdict(list)
+    for r in records:
+        for c in r['arm_contacts']:
+            if r['method'] == 'hand' and c['lever'] is not None:
+                levers[c['link']].append(c['lever'])
+    lines += ['', '| touching link (hand-space runs) | arm contacts | touching point moves off '
+              'the obstacle | clearance per metre of hand move, median (min) |',
+              '|---|---|---|---|']
+    every = []
+    for link in sorted(levers):
+        v = levers[link]
+        every += v
+        lines.append(f'| {link} | {len(v)} | {sum(x > 0 for x in v)}/{len(v)} | '
+                     f'{statistics.median(v):.2f} ({min(v):.2f}) |')
+    if every:
+        lines.append(f'| all | {len(every)} | {sum(x > 0 for x in every)}/{len(every)} | '
+                     f'{statistics.median(every):.2f} ({min(every):.2f}) |')
+    return '\n'.join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('experiments', nargs='+')
     ap.add_argument('--json')
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the records with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
     runs = []
     for folder in args.experiments:
@@ -72,62 +138,13 @@ def main(argv: list[str] | None = None) -> int:
     if not runs:
         print('no runs found', file=sys.stderr)
         return 2
-    table: dict[tuple[str, str], dict[str, float]] = defaultdict(lambda: defaultdict(float))
-    levers: dict[str, list[float]] = defaultdict(list)
-    arms: dict[str, ArmModel] = {}
-    for r in runs:
-        key = (r['method'], kind(r['scenario']))
-        row = table[key]
-        row['sessions'] += 1
-        row['solved'] += bool(r['success'])
-        row['corrections'] += r['corrections']
-        contacts = r['contacts']
-        for i, c in enumerate(contacts):
-            if c.get('true_part') != 'arm':
-                continue
-            row['arm contacts'] += 1
-            if i + 1 < len(contacts) and contacts[i + 1].get('true_obstacle') == \
-                    c.get('true_obstacle'):
-                row['arm contact, then the same obstacle again'] += 1
-            if r['method'] == 'hand':
-                if r['scenario_file'] not in arms:
-                    arms[r['scenario_file']] = scenario_arm(load_scenario(r['scenario_file']))
-                lever = clearance_per_hand_move(arms[r['scenario_file']], c)
-                if lever is not None:
-                    levers[c.get('true_link') or '?'].append(lever)
-    kinds = sorted({k for _, k in table})
-    print('| method | scenarios | solved | corrections | arm contacts | followed by the same '
-          'obstacle |')
-    print('|---|---|---|---|---|---|')
-    out_rows = []
-    for method in ('joint', 'hand'):
-        for k in kinds + ['all']:
-            sel = [v for (m, kk), v in table.items() if m == method and (k == 'all' or kk == k)]
-            if not sel:
-                continue
-            tot = defaultdict(float)
-            for v in sel:
-                for name, x in v.items():
-                    tot[name] += x
-            again = tot['arm contact, then the same obstacle again']
-            print(f'| {method} | {k} ({int(tot["sessions"])}) | {int(tot["solved"])} | '
-                  f'{int(tot["corrections"])} | {int(tot["arm contacts"])} | {int(again)} |')
-            out_rows.append({'method': method, 'kind': k, **tot})
-    print()
-    print('| touching link (hand-space runs) | arm contacts | touching point moves off the '
-          'obstacle | clearance per metre of hand move, median (min) |')
-    print('|---|---|---|---|')
-    every = []
-    for link in sorted(levers):
-        v = levers[link]
-        every += v
-        print(f'| {link} | {len(v)} | {sum(x > 0 for x in v)}/{len(v)} | '
-              f'{statistics.median(v):.2f} ({min(v):.2f}) |')
-    if every:
-        print(f'| all | {len(every)} | {sum(x > 0 for x in every)}/{len(every)} | '
-              f'{statistics.median(every):.2f} ({min(every):.2f}) |')
+    records = records_of(runs)
+    print(tables(records))
     if args.json:
-        Path(args.json).write_text(json.dumps({'rows': out_rows, 'levers': levers}, indent=1))
+        Path(args.json).write_text(json.dumps(records, indent=1))
+    if args.data:
+        write_bench_data(args.data, records, bench_command(), experiments=args.experiments)
+        print(f'records written to {args.data}')
     return 0
 
 

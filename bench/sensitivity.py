@@ -1,7 +1,7 @@
 """Sensitivity of the teaching outcome to the cost parameters, one parameter at a time.
 
     python bench/sensitivity.py [--json out/sensitivity.json] [--plot-dir out]
-                                [--runs out/sensitivity_runs] [--workers 2]
+                                [--runs out/sensitivity_runs] [--workers 2] [--data FILE]
     python bench/sensitivity.py --from-json out/sensitivity.json   # figure again, no runs
 
 For each parameter below, each value is run with every other cost parameter at its default
@@ -46,6 +46,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import yaml  # noqa: E402
 
 from contact_path_teach import share_path  # noqa: E402
+from contact_path_teach.bench_data import bench_command, write_bench_data  # noqa: E402
 from contact_path_teach.cli import main as cli_main  # noqa: E402
 from contact_path_teach.cli import run_experiment  # noqa: E402
 from contact_path_teach.core.costs import CostParams  # noqa: E402
@@ -127,6 +128,11 @@ def _summarise(summary: dict[str, Any], seconds: float) -> dict[str, Any]:
             'wall_time_s': seconds}
 
 
+def tables(records: dict[str, Any]) -> str:
+    """The table of a result file (``--data``): its settings' results."""
+    return format_table(records['results'])
+
+
 def format_table(results: list[dict[str, Any]]) -> str:
     base = next(r['stats'] for r in results if r['default'])['corrections_per_scenario']
     lines = ['| parameter | value | successes | median corrections (successes) | '
@@ -201,6 +207,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='only the first N scenarios (a quick check); 0 = all')
     ap.add_argument('--from-json', metavar='FILE',
                     help='no runs: table and figure again from an earlier --json')
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the results with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
 
     if args.from_json:
@@ -262,6 +271,9 @@ def main(argv: list[str] | None = None) -> int:
     Path(args.json).write_text(json.dumps(out, indent=1))
     paths = plot(results, Path(args.plot_dir))
     print(f'written: {args.json}, {", ".join(str(p) for p in paths)}')
+    if args.data:
+        write_bench_data(args.data, out, bench_command())
+        print(f'records written to {args.data}')
     return 0
 
 

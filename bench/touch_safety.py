@@ -2,7 +2,7 @@
 
     python bench/touch_safety.py --scenarios config/scenarios out/generated ... \\
         [--limit 65 --limit 30] [--config safe --config default] [--json out/touch_safety.json]
-        [--plot docs/touch_safety.png] [--report-only]
+        [--plot docs/touch_safety.png] [--report-only] [--data FILE]
 
 Every scenario is taught (joint-space cost, default optimiser) under each configuration and
 force limit; MuJoCo's contact list gives every touch of every session (sim/touches.py: follow,
@@ -17,7 +17,7 @@ retract, hold, return), detected or not. Configurations:
 
 ``--set KEY=VALUE`` (a ``sim`` parameter of config/teaching.yaml, repeatable) changes every
 configuration; its results are kept apart (``safe[contact_normal_cone_deg=45]``), e.g. the
-normal cone the README measures on arm03/arm04.
+normal cone docs/safety.md measures on arm03/arm04.
 
 Results go to ``--json`` after every session, keyed by configuration, limit and scenario file:
 a run that is stopped resumes where it was. One process (the machine is shared).
@@ -40,6 +40,7 @@ import time
 import numpy as np
 import yaml
 
+from contact_path_teach.bench_data import bench_command, write_bench_data
 from contact_path_teach.runner import load_params, run_session
 from contact_path_teach.scenarios import load_scenario
 
@@ -206,6 +207,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--report-only', action='store_true', help='print the tables from --json')
     ap.add_argument('--plot', default=None,
                     help='also draw the peak force of every touch per part (PNG and SVG)')
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the results with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
     limits = args.limit or [65.0]
     sets = parse_sets(args.set)
@@ -233,7 +237,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.plot:
         print(f'plot: {plot(results, files, configs, limits, Path(args.plot))}')
     print(f'\nresults: {out}')
+    if args.data:
+        keys = {f'{c}|{lim:g}|{f}' for c in configs for lim in limits for f in files}
+        write_bench_data(args.data, {'results': {k: v for k, v in results.items() if k in keys},
+                                     'files': [str(f) for f in files], 'configs': configs,
+                                     'limits': limits}, bench_command())
+        print(f'records written to {args.data}')
     return 0
+
+
+def tables_of(records: dict) -> str:
+    """The tables of a result file (``--data``)."""
+    return tables(records['results'], [Path(f) for f in records['files']], records['configs'],
+                  records['limits'])
 
 
 def plot(results: dict, files: list[Path], configs: list[str], limits: list[float],

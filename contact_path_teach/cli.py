@@ -177,16 +177,38 @@ def run_experiment(scenarios: list[Path], methods: list[str], optimizers: list[s
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
+    by_run = {(r['scenario'], r['method'], r['optimizer']): r for r in reports}
+    for row in rows:
+        r = by_run[(row['scenario'], row['method'], row['optimizer'])]
+        row.update(optimization_ms=list(r['optimization_ms']),
+                   detection_delay_ms=list(r['detection_delay_ms']),
+                   max_tracking_error_m=r['max_tracking_error_m'],
+                   arm=r['arm'])
+    summary = {'groups': experiment_groups(rows, methods, optimizers), 'runs': rows,
+               'paper': PAPER, 'wall_time_s': wall,
+               'workers': workers, 'scenarios': [str(s) for s in scenarios]}
+    (out / 'summary.json').write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def experiment_groups(rows: list[dict[str, Any]], methods: list[str] | None = None,
+                      optimizers: list[str] | None = None) -> dict[str, Any]:
+    """Per method and optimiser (in the order given, else as in ``rows``): runs, successes,
+    median corrections of the successes, median and max ms per correction (over every
+    correction), contacts, contact parts right, the largest peak force."""
+    optimizers = optimizers or list(dict.fromkeys(r['optimizer'] for r in rows))
+    methods = methods or list(dict.fromkeys(r['method'] for r in rows))
     groups: dict[str, Any] = {}
     for o in optimizers:
         for m in methods:
             sel = [r for r in rows if r['method'] == m and r['optimizer'] == o]
-            ms = [x for r in reports if r['method'] == m and r['optimizer'] == o
-                  for x in r['optimization_ms']]
+            if not sel:
+                continue
+            ms = [x for r in sel for x in r['optimization_ms']]
             ok = [r for r in sel if r['success']]
             groups[f'{m}/{o}'] = {
                 'method': m, 'optimizer': o, 'runs': len(sel), 'successes': len(ok),
-                'success_rate': len(ok) / len(sel) if sel else 0.0,
+                'success_rate': len(ok) / len(sel),
                 'median_corrections_successful': statistics.median(
                     [r['corrections'] for r in ok]) if ok else None,
                 'median_ms_per_correction': statistics.median(ms) if ms else None,
@@ -195,10 +217,7 @@ def run_experiment(scenarios: list[Path], methods: list[str], optimizers: list[s
                 'part_agree': sum(r['part_agree'] for r in sel),
                 'peak_contact_force_n': max((r['peak_contact_force_n'] for r in sel),
                                             default=0.0)}
-    summary = {'groups': groups, 'runs': rows, 'paper': PAPER, 'wall_time_s': wall,
-               'workers': workers, 'scenarios': [str(s) for s in scenarios]}
-    (out / 'summary.json').write_text(json.dumps(summary, indent=1))
-    return summary
+    return groups
 
 
 def format_tables(summary: dict[str, Any]) -> str:
@@ -259,6 +278,13 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     text = format_tables(summary)
     (Path(args.out) / 'tables.md').write_text(text + '\n')
     print(text)
+    if args.data:
+        from contact_path_teach.bench_data import bench_command, write_bench_data
+        write_bench_data(args.data, summary['runs'],
+                         bench_command(program='contact-path-teach'),
+                         workers=args.workers, wall_time_s=summary['wall_time_s'],
+                         paper=PAPER)
+        print(f'records written to {args.data}')
     if not args.no_plots:
         from contact_path_teach.plot import plot_experiment, plot_report
         plot_experiment(summary, Path(args.out))
@@ -526,6 +552,9 @@ def build_parser() -> argparse.ArgumentParser:
                      'built-in patterns (default arm6: config/scenarios/pattern*.yaml)')
     exp.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))
     exp.add_argument('--no-plots', action='store_true')
+    exp.add_argument('--data', metavar='FILE',
+                     help='also write the per-run records with the command, date and machine '
+                          '(bench/data/NAME.json: bench/tables.py renders docs tables from it)')
     exp.set_defaults(func=cmd_experiment)
     return parser
 
