@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= $(shell python3 -c 'import random; print(random.randint(100, 200))')
 
-.PHONY: install demo run test experiment bench clean
+.PHONY: install demo run test experiment figures clean
 
 $(STAMP): requirements.txt setup.py package.xml $(wildcard msg_defs/msg/*.msg) msg_defs/CMakeLists.txt
 	python3 -m venv $(VENV)
@@ -32,6 +32,11 @@ test: install
 experiment: install
 	$(VENV)/bin/contact-path-teach experiment --out out/experiment \
 		--optimizer nelder-mead-rotated --optimizer nelder-mead-paper
+
+# re-make the fast benches' data (bench/data/) and every table of docs/ (docs/benchmarks.md);
+# python bench/tables.py --list names the others and --make all runs every one
+figures: install
+	$(PY) bench/tables.py --make fast
 
 clean:
 	rm -rf build out .pytest_cache
