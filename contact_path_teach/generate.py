@@ -18,7 +18,7 @@ Kind sets (``kinds``, ``--kinds``): ``mixed`` (the default: hand, held object, u
 in turn) and ``drawn-in`` (arm contacts while the hand moves slowly: the hand is drawn in toward
 the base, from the outer edge of the workspace to inside its inner radius, which folds the
 elbow and swings the upper arm and forearm; the obstacle is on the spot the upper arm or the
-forearm passes). The default set's files are the same as before the other set was added.
+forearm passes).
 """
 
 from __future__ import annotations
