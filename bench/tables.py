@@ -1,4 +1,5 @@
-"""The measured tables of docs/, written from the benches' result files in bench/data/.
+"""The measured tables of docs/ and the README, written from the benches' result files in
+bench/data/.
 
     python bench/tables.py                 # rewrite every table in docs/*.md from bench/data
     python bench/tables.py --check         # exit 1 naming each table that disagrees with its data
@@ -214,6 +215,34 @@ def experiment_touches(data: dict[str, Any]) -> str:
     return '\n'.join(lines)
 
 
+def headline(data: dict[str, Any]) -> str:
+    """The paper's Table 2 and Table 3 example beside the default on the ten patterns."""
+    paper = data.get('paper') or {'success': {'joint': 0.8, 'hand': 0.5},
+                                  'example': {'joint': {'corrections': 2, 'ms': 1448},
+                                              'hand': {'corrections': 23, 'ms': 185}}}
+    groups = {g['method']: g for g in _groups(data['records']).values()
+              if g['optimizer'] == 'batch-search'}
+    runs = {m: [r for r in data['records'] if r['method'] == m and
+                r['optimizer'] == 'batch-search'] for m in groups}
+    lines = ['| | paper, with g1^theta | paper, without | here, with g1^theta | here, without |',
+             '|---|---|---|---|---|']
+    ex = paper['example']
+    lines.append(f'| solved (Table 2) | {paper["success"]["joint"]:.0%} | '
+                 f'{paper["success"]["hand"]:.0%} | ' + ' | '.join(
+                     f'{groups[m]["successes"]}/{groups[m]["runs"]}' for m in ('joint', 'hand'))
+                 + ' |')
+    lines.append(f'| corrections (Table 3: one example; here median / max) | '
+                 f'{ex["joint"]["corrections"]} | {ex["hand"]["corrections"]} | ' + ' | '.join(
+                     f'{statistics.median(r["corrections"] for r in runs[m]):g} / '
+                     f'{max(r["corrections"] for r in runs[m])}' for m in ('joint', 'hand'))
+                 + ' |')
+    lines.append(f'| time per correction [ms] (here: median) | {ex["joint"]["ms"]:,} | '
+                 f'{ex["hand"]["ms"]} | ' + ' | '.join(
+                     f'{groups[m]["median_ms_per_correction"]:.0f}' for m in ('joint', 'hand'))
+                 + ' |')
+    return '\n'.join(lines)
+
+
 def generated_success(*datas: dict[str, Any]) -> str:
     """The generated sets: one row per set and optimiser."""
     lines = ['| scenarios | method | optimizer | solved | median corrections (successes) | '
@@ -272,6 +301,7 @@ def _part(bench: str, index: int, function: str = 'tables') -> Callable[..., str
 
 
 TABLES = {t.name: t for t in (
+    Table('headline', ('experiment',), headline),
     Table('experiment', ('experiment',), experiment_success),
     Table('experiment_runs', ('experiment',), experiment_runs),
     Table('experiment_touches', ('experiment',), experiment_touches),
@@ -302,9 +332,11 @@ def _machine(data: dict[str, Any]) -> str:
     return f'{m.get("cpu", "?")}, {m.get("cores", "?")} cores'
 
 
-def _link(path: Path) -> str:
-    """A docs page's link to a result file (every page is in docs/)."""
-    return f'[`bench/data/{path.name}`](../bench/data/{path.name})'
+def _link(path: Path, page: Path) -> str:
+    """A page's link to a result file: from a page of docs/ up one, from the README at the
+    top of the repository."""
+    up = '' if page.name == 'README.md' else '../'
+    return f'[`bench/data/{path.name}`]({up}bench/data/{path.name})'
 
 
 def block(name: str, page: Path, data_dir: Path = DATA) -> str:
@@ -327,7 +359,7 @@ def block(name: str, page: Path, data_dir: Path = DATA) -> str:
         return '\n'.join(lines)
     datas = [load_bench_data(f) for f in files]
     text = table.render(*datas).rstrip()
-    notes = [f'Data: {_link(f)}, made by `{d["command"]}` on {d["date"]} '
+    notes = [f'Data: {_link(f, page)}, made by `{d["command"]}` on {d["date"]} '
              f'({_machine(d)}{", commit " + d["commit"] if d.get("commit") else ""}).'
              for f, d in zip(files, datas)]
     return text + '\n\n' + '\n'.join(notes)
@@ -359,7 +391,9 @@ def render_page(text: str, page: Path, data_dir: Path = DATA) -> str:
 
 
 def pages(docs: Path) -> list[Path]:
-    return sorted(docs.glob('*.md'))
+    """The pages with tables: docs/*.md and, beside the docs folder, README.md."""
+    readme = docs.parent / 'README.md'
+    return sorted(docs.glob('*.md')) + ([readme] if readme.exists() else [])
 
 
 def check(docs: Path = DOCS, data_dir: Path = DATA) -> list[str]:
