@@ -1,7 +1,7 @@
 # follower: control points -> timed joint trajectories for the arm's joint_trajectory_controller
 #   ros2 run contact_path_teach follower --ros-args --params-file config/follower.yaml
 # Speeds, ramps, force limit and back-off default to config/teaching.yaml sim: (params_file);
-# set them here only to differ. On a real arm (README, On a real arm):
+# set them here only to differ. On a real arm (docs/real_arm.md):
 #   controller: scaled_joint_trajectory_controller    # ur_robot_driver
 #   dt: 0.002                                          # UR e-Series 500 Hz
 #   speed_limit: points  # (config/safe.yaml) every touch point under its permissible

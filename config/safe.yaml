@@ -3,7 +3,7 @@
 # core/speed_limit.py; the retract and the return included) instead of the hand speed cap,
 # and gentle-touch detection (5 samples over a threshold within 100, or the low-passed
 # contact torque over 0.7 of a threshold for 5 in a row). About 2.2x the default's sim time
-# (README, Safe touches). Use it: `contact-path-teach run SCENARIO --profile safe` (or
+# (docs/safety.md). Use it: `contact-path-teach run SCENARIO --profile safe` (or
 # --params config/safe.yaml). Written from contact_path_teach/profiles.py
 # (test/test_profiles.py checks that the two agree).
 costs:

@@ -43,8 +43,8 @@ sim:
   # set here they apply to every arm (one value per joint of the arm)
   torque_source: joint_sensor   # joint_sensor (torque sensor in each joint) | motor
   estimator: inverse_dynamics   # tau_c = tau_s - RNEA(q, dq, ddq) | gravity (paper Eq. 1)
-  angle_noise_rad: 0.0      # std of joint angle noise [rad]; realistic 5e-5 (README)
-  torque_noise_nm: 0.0      # std of joint torque noise [N m]; realistic 0.03 (README)
+  angle_noise_rad: 0.0      # std of joint angle noise [rad]; realistic 5e-5 (docs/benchmarks.md)
+  torque_noise_nm: 0.0      # std of joint torque noise [N m]; realistic 0.03 (docs/benchmarks.md)
   noise_seed: 0
   debounce: 5               # contact when |tau_c| exceeds its threshold this many 1 ms samples
   debounce_window: 5        # opt-in (safe.yaml: 100): ... or within a window of that many

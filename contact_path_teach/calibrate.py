@@ -30,7 +30,7 @@ from contact_path_teach.sim.arm_sim import ArmSimulator, SimParams
 
 __all__ = ['FreeMotion', 'calibrate_thresholds', 'free_motion', 'free_motion_of_bag']
 
-# joint angle [rad], joint torque [N m] noise std: realistic (README, sim/arm_sim.py)
+# joint angle [rad], joint torque [N m] noise std: realistic (docs/benchmarks.md, sim/arm_sim.py)
 REALISTIC_NOISE = (5e-5, 0.03)
 
 

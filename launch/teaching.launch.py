@@ -8,7 +8,7 @@ config/<node>.yaml, and the values contact_path_teach.launch_table derives from 
     ros2 launch contact_path_teach teaching.launch.py use_sim:=false \
         controller:=scaled_joint_trajectory_controller
 
-Then publish the waypoints on teach_pendant/waypoints (README, ROS 2 node suite).
+Then publish the waypoints on teach_pendant/waypoints (docs/nodes.md).
 """
 
 import os

@@ -2,7 +2,7 @@
 
     python tools/design_arm_patterns.py ur5 [panda ...] [pattern04 ...]   (default: all ten)
 
-The same kinds of contact as the reference arm's ten (README: Scenarios): the hand and
+The same kinds of contact as the reference arm's ten (docs/scenarios.md): the hand and
 held-object patterns keep the reference geometry (their obstacles stand where the hand goes);
 the arm-contact patterns place their obstacle on the arm's own part, where the taught path puts
 it: a hanging pipe beside the upper arm (04, 09), a block over the forearm (05, 06) and over the

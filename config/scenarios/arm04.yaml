@@ -1,9 +1,9 @@
 # Holding the box, the hand is drawn in toward the base; the elbow end of the upper arm
-# rises into a column hanging from above, end-on (a toggle: the README's known limits).
+# rises into a column hanging from above, end-on (a toggle: docs/limits.md).
 name: arm04
 description: Holding the box, the hand is drawn in toward the base; the elbow end of the
-  upper arm rises into a column hanging from above, end-on (a toggle, see the README's
-  known limits).
+  upper arm rises into a column hanging from above, end-on (a toggle, see
+  docs/limits.md).
 holds_object: true
 waypoints:
 - [0.65, -0.1, 0.35]

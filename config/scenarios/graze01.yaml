@@ -1,8 +1,8 @@
 # The held box slides along a fixture whose top rises 1 in 20 across the path: a grazing
-# touch that bounces along the surface (light touches, README).
+# touch that bounces along the surface (light touches, docs/safety.md).
 name: graze01
 description: The held box slides along a fixture whose top rises 1 in 20 across the path,
-  a grazing touch that bounces along the surface (light touches, README).
+  a grazing touch that bounces along the surface (light touches, docs/safety.md).
 holds_object: true
 waypoints:
 - [0.55, -0.25, 0.3]

@@ -390,7 +390,7 @@ def contact_obstacles(body: ArmBody, theta: np.ndarray, part: str, link_index: i
     The arm stopped at ``theta`` on the path through the control points ``followed``. The
     side of each capsule of the touching part (``contacted_capsules``) that met the obstacle
     is given by the estimated force on the obstacle (``force``, from the joint torques:
-    within about 25 degrees of MuJoCo's contact normal on the generated scenarios, README),
+    within about 25 degrees of MuJoCo's contact normal on the generated scenarios),
     taken across the capsule's axis; without a usable force, by the direction the part was
     moving in over the next ``lookahead`` [m] of the hand's path. The obstacle is a row of
     balls of ``radius``, at most ``piece`` [m] apart, against that side, along the whole

@@ -244,7 +244,8 @@ def hand_force(arm: ArmModel, theta: np.ndarray, tau: np.ndarray) -> np.ndarray:
 # free-motion residual of slow PD following, 0.15, 0.15, 0.12, 0.03, 0.03, 0.03 N m on the
 # reference arm) plus a share of |tau_c| for friction and impact transients. PARSIMONY is the
 # score a more distal hypothesis must win by. The constants were chosen on the contacts of the
-# ten built-in patterns (84 of 87 right) and are checked on generated scenarios (README).
+# ten built-in patterns (84 of 87 right) and are checked on generated scenarios
+# (docs/benchmarks.md).
 RESIDUAL_SHARE = 0.05
 PARSIMONY = 0.5
 

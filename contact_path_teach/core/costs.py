@@ -209,7 +209,7 @@ def repeat_weights(contacts: Sequence[CostContact], params: CostParams) -> list[
     """Extension, not in the paper: a contact within sigma/2 of earlier contacts of the same
     space counts 1 + (their number) times. G1 takes the max over contacts (Eq. 5), so a contact
     repeated at one place adds nothing, and the optimum can stay on the path that just touched:
-    seen on a generated scenario (README), where the loop then hit the same spot until the cap.
+    seen on a generated scenario, where the loop then hit the same spot until the cap.
     """
     out = []
     for i, c in enumerate(contacts):

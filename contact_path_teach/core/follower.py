@@ -18,7 +18,7 @@ Time is the joint samples' stamps. A trajectory is stamped with the newest sampl
 trajectory is the controller's reference for the step after ``stamp + i dt``; a sample stamped
 ``t`` is the state the controller read at the start of step ``(t - stamp) / dt - 1``.
 
-Stop latency (README, latency budget): for every stop the follower records the newest sample
+Stop latency (docs/nodes.md, latency budget): for every stop the follower records the newest sample
 it had when it sent the stop, and its wall-clock delay from receiving the first sample over
 the thresholds (``onset``) to sending the stop.
 """

@@ -8,7 +8,7 @@ sample that confirms a contact its part and link (classify_contact). ``arm(from_
 attempt: a fresh estimate and debounce, samples after ``from_ns`` only, at most one contact
 (``one_per_attempt``), as the loop of method.md section 6 makes one contact per attempt.
 ``onset_ns`` is the stamp of the first sample of the run over the thresholds that confirmed
-the contact: the start of the latency budget (README, stop latency).
+the contact: the start of the latency budget (docs/nodes.md, latency budget).
 """
 
 from __future__ import annotations

@@ -139,14 +139,14 @@ def batch_search(obj: PathObjective, v0: np.ndarray,
        scale of sigma_x = 0.05 m (test_optimizers.py has a recorded case); shifts of the
        cost's own size and beyond see past it. The 0.3 m shift came with G7, whose obstacles
        along a whole link are wider than one contact's g1: without it 146 instead of 140
-       corrections on the patterns and generated seeds 1, 2 (README).
+       corrections on the patterns and generated seeds 1, 2.
     2. Compass (pattern) search from there, one batch per iteration: every +-step move of
        each coordinate; the Hooke-Jeeves pattern move x + k (x - x_prev) for each k in
        ``pattern_lengths``; the previous iteration's improving coordinate moves merged into
        one, also at each of ``merged_lengths`` (so several coordinates move in one call, and
        a long way when the way is clear). The best improving candidate is taken, else the step
        halves, down to ``min_step`` [m]: steps of 20 and 10 mm by default (a 5 mm stage
-       cost a quarter more time and did not take fewer corrections, README).
+       cost a quarter more time and did not take fewer corrections).
 
     Both stages score candidates on ``search_samples`` evaluation points instead of N_q
     (PathObjective.coarse; None: all N_q): a batch then costs about its fixed overhead. The

@@ -22,7 +22,7 @@ compressed (the energy bounds k x, the speed only falls), so the one model used 
 
 with ``stiffness`` k [N/m] (ISO's spring; 0 for MuJoCo's contacts, whose peak is the damper's)
 and ``damping_rate`` kappa [1/s] (0 on a real cell, where the spring is what ISO/TS 15066
-tabulates and measures). Both are calibrated against measured touches (README, Safe touches).
+tabulates and measures). Both are calibrated against measured touches (docs/safety.md).
 
 The points (sim/touch_points.py): spheres along every link's capsule (its radius, at 1/n .. n/n
 of its axis from the joint that moves it) and the corners of the held object's box (any other

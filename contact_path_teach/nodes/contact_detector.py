@@ -22,9 +22,9 @@ sample dealt with) lets a simulator that runs faster than real time wait for the
 sample over the thresholds is dealt with once its run ends below them or, if it confirmed a
 contact, once ``follow_state`` says the follower has stopped the arm (STOPPED): until then the
 heartbeat stays at the sample before the run, so a paced simulator runs at most its
-``max_lead_s`` past the first sample over the thresholds before the stop reaches it (README,
-latency budget). With ``hold_while_pending`` false (lockstep) only the confirming sample
-waits for the stop.
+``max_lead_s`` past the first sample over the thresholds before the stop reaches it
+(docs/nodes.md, latency budget). With ``hold_while_pending`` false (lockstep) only the
+confirming sample waits for the stop.
 """
 
 from __future__ import annotations

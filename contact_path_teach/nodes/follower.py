@@ -7,7 +7,7 @@ joint_trajectory_controller takes), ``follow_state`` for the planner and the con
 and, once a path reaches the goal, that path on the latched ``follower/final_trajectory`` (what
 the arm then runs every cycle; ``contact-path-teach export`` writes it out). Nothing here
 knows of the simulator: pointed at a real arm's controller it drives that arm
-(README, On a real arm).
+(docs/real_arm.md).
 
 ``--dry-run`` (or ``dry_run:=true``): prints, for each control points message, the trajectory
 it would send (YAML that ``ros2 topic pub`` accepts, and a summary) and sends nothing.

@@ -20,7 +20,7 @@ arm is. Flow control (``max_lead_s``): the contact_detector reports on
 ``contact_detector/heartbeat`` the newest sample it has dealt with (a contact only once the arm
 is stopped); the simulator never runs more than ``max_lead_s`` of sim time ahead of it, so no
 sample is lost when it runs faster than real time, and a stop reaches it within
-``max_lead_s`` of the confirming sample (README, latency budget).
+``max_lead_s`` of the confirming sample (docs/nodes.md, latency budget).
 
 Threads: the simulator runs in a worker thread; the executor spins in the main thread and
 queues the trajectories that arrive, which the worker hands to the controller between steps.
@@ -71,7 +71,7 @@ from contact_path_teach.sim.controlled_arm import ControlledArm
 __all__ = ['DEFAULT_CONTROLLER', 'SimBridge', 'main']
 
 # ros2_controllers' generic name; the UR driver's is scaled_joint_trajectory_controller,
-# franka_ros2's fr3_arm_controller (README, On a real arm)
+# franka_ros2's fr3_arm_controller (docs/real_arm.md)
 DEFAULT_CONTROLLER = 'joint_trajectory_controller'
 RTF_ALLOWED = Allowed(low=0.0, high=100.0)
 

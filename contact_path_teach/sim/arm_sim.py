@@ -10,7 +10,7 @@ tests; the planner never sees it.
 
 Sensor noise (``angle_noise_rad``, ``torque_noise_nm``): white Gaussian noise on every 1 ms
 sample of the joint angles (the controller sees it too) and the joint torques. Realistic figures
-(bench/noise_and_force.py, README): 5e-5 rad, the quantisation noise (step / sqrt(12)) of a
+(bench/noise_and_force.py): 5e-5 rad, the quantisation noise (step / sqrt(12)) of a
 0.01 deg link-side joint position sensor (DLR LWR III, https://www.dlr.de/rm-neu/en/, "Each
 of the Lightweight Robot's joint contains three different sensors": "measures the absolute
 joint angle at 0,01 deg"); 0.03 N m, the RMS error (0.0266 N m; 3-sigma resolution 0.0224 N m

@@ -6,7 +6,7 @@ a capsule or a cylinder gives spheres of its radius at ``stations`` points of it
 itself; anything else (a box such as the held object, a mesh) the corners of its bounding box
 (MuJoCo's ``geom_aabb``, any geom type). Each point is expressed in the frame of the joint that
 moves its body (Pinocchio's joint of the same name), so the planner's model moves it. The
-innermost 1/stations of each capsule, next to its joint, is left out (README, Known limits).
+innermost 1/stations of each capsule, next to its joint, is left out (docs/limits.md).
 """
 
 from __future__ import annotations

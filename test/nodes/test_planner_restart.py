@@ -24,7 +24,7 @@ from contact_path_teach.scenarios import load_scenario
 
 pytest.importorskip('contact_path_teach_msgs.msg')
 
-# needs 2 corrections with the default settings (README, Table 3: pattern09 joint)
+# needs 2 corrections with the default settings (docs/benchmarks.md, Table 3: pattern09 joint)
 SCENARIO = REPO / 'config' / 'scenarios' / 'pattern09.yaml'
 RESPAWN_DELAY_S = 12.0          # contact 2 comes about 4 s after contact 1 here
 

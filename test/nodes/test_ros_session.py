@@ -108,7 +108,7 @@ def test_simulator_is_reached_only_through_the_controller_topic(sessions):
 
 def test_stop_latency(sessions):
     """The stop reaches the simulator's controller at most 10 ms of sim time after the first
-    sample over the thresholds (max_lead_s and the detector's hold; README, latency budget),
+    sample over the thresholds (max_lead_s and the detector's hold; docs/nodes.md, latency budget),
     and never before the confirming sample."""
     ros, inproc, _, _ = sessions
     stops = ros['ros']['stop_latency']
