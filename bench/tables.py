@@ -125,6 +125,22 @@ SOURCES = {s.name: s for s in (
         'out/gen/s3 out/gen/s4 out/gen/s5 out/gen/s6 out/gen/s7 --limit 65 --limit 30 '
         '--config safe --config default --json out/touch_safety.json '
         '--plot docs/touch_safety.png --data bench/data/touch_safety.json'), 40),
+    Source('touch_safety_low', (
+        'for s in 1 2 3 4 5 6 7; do n=$([ $s -le 2 ] && echo 60 || echo 30); '
+        'contact-path-teach generate --seed $s --count $n --out out/gen/s$s; done',
+        'python bench/touch_safety.py --scenarios config/scenarios out/gen/s1 out/gen/s2 '
+        'out/gen/s3 out/gen/s4 out/gen/s5 out/gen/s6 out/gen/s7 --limit 25 --limit 20 '
+        '--config safe --config default --json out/touch_safety_low.json '
+        '--data bench/data/touch_safety_low.json'), 75),
+    Source('touch_safety_cone', (
+        'python bench/touch_safety.py --scenarios config/scenarios --limit 65 --config safe '
+        '--set contact_normal_cone_deg=45 --json out/touch_safety_cone.json '
+        '--data bench/data/touch_safety_cone.json',), 15),
+    *(Source(f'touch_safety_{arm}', (
+        f'contact-path-teach generate --arm {arm} --seed 1 --count 60 --out out/generated_{arm}',
+        f'python bench/touch_safety.py --scenarios config/scenarios/{arm} out/generated_{arm} '
+        f'--limit 65 --config safe --config default --json out/touch_safety_{arm}.json '
+        f'--data bench/data/touch_safety_{arm}.json'), 60) for arm in ('ur5', 'panda')),
     *(Source(f'experiment_{arm}', (
         f'contact-path-teach experiment --arm {arm} --method joint --optimizer batch-search '
         f'--optimizer nelder-mead-paper --workers 1 --no-plots --out out/experiment_{arm} '
@@ -323,6 +339,13 @@ TABLES = {t.name: t for t in (
     Table('paper_lever', ('paper_comparison',), _part('paper_comparison', 1)),
     Table('ablation', ('ablation',), _records_table('ablation')),
     Table('touch_safety', ('touch_safety',), _records_table('touch_safety', 'tables_of')),
+    Table('touch_safety_low', ('touch_safety_low',),
+          _records_table('touch_safety', 'tables_of')),
+    Table('touch_safety_cone', ('touch_safety_cone',),
+          _records_table('touch_safety', 'tables_of')),
+    Table('touch_safety_ur5', ('touch_safety_ur5',), _records_table('touch_safety', 'tables_of')),
+    Table('touch_safety_panda', ('touch_safety_panda',),
+          _records_table('touch_safety', 'tables_of')),
 )}
 
 
