@@ -108,8 +108,9 @@ def node_table(node: str) -> str:
     lines = ['| parameter | type | default | description (unit) | allowed |',
              '|---|---|---|---|---|']
     for p in declared(node):
+        writable = '' if p['read_only'] else ' (ros2 param set: takes effect while running)'
         lines.append(f'| `{p["name"]}` | {_type(p["default"])} | `{_value(p["default"])}` | '
-                     f'{_cell(p["description"])} | {_cell(p["allowed"]) or "any"} |')
+                     f'{_cell(p["description"])}{writable} | {_cell(p["allowed"]) or "any"} |')
     return '\n'.join(lines)
 
 
