@@ -46,8 +46,9 @@ NODES = {
 
 @lru_cache(maxsize=None)
 def declared(node: str) -> tuple[dict[str, Any], ...]:
-    """Every parameter ``node`` declares through ``declare``, in order: name, default,
-    description, allowed values (``Allowed.text()``), read-only."""
+    """Every parameter ``node`` declares through ``declare``, in order: its name and default
+    (as declared), and from the node's own ParameterDescriptor (what ``ros2 param describe``
+    shows) its description, allowed values (``additional_constraints``) and read-only flag."""
     import rclpy
     from rclpy.parameter import Parameter
     module_name, class_name, needs = NODES[node]
@@ -56,9 +57,7 @@ def declared(node: str) -> tuple[dict[str, Any], ...]:
     calls: list[dict[str, Any]] = []
 
     def recording(n, name, default, description, read_only=True, allowed=None):
-        calls.append({'name': name, 'default': default, 'description': description,
-                      'allowed': allowed.text() if allowed is not None else '',
-                      'read_only': read_only})
+        calls.append({'name': name, 'default': default})
         return original(n, name, default, description, read_only=read_only, allowed=allowed)
 
     context = rclpy.Context()
@@ -70,7 +69,11 @@ def declared(node: str) -> tuple[dict[str, Any], ...]:
                          for k, v in needs.items()]
             instance = getattr(module, class_name)(context=context,
                                                    parameter_overrides=overrides)
+            descriptors = instance.describe_parameters([c['name'] for c in calls])
             instance.destroy_node()
+        for call, d in zip(calls, descriptors):
+            call.update(description=d.description, allowed=d.additional_constraints,
+                        read_only=d.read_only)
     finally:
         module.declare = original
         rclpy.try_shutdown(context=context)
