@@ -92,15 +92,6 @@ def table(rows: list[dict[str, Any]]) -> str:
     return '\n'.join(lines)
 
 
-def slim(record: dict[str, Any]) -> dict[str, Any]:
-    """What the ablation's result file keeps of a session record (sessions.stats needs it)."""
-    return {'scenario': record['scenario'], 'success': record['success'],
-            'corrections': record['corrections'], 'per_obstacle': record['per_obstacle'],
-            'contacts': [{'obstacle': c['obstacle']} for c in record['contacts']],
-            'optimization_ms': record['optimization_ms'],
-            'total_sim_time_s': record['total_sim_time_s'], 'wall_time_s': record['wall_time_s']}
-
-
 def tables(records: dict[str, Any]) -> str:
     """One row per configuration, each method's figures side by side, from the sessions."""
     methods = records['methods']
@@ -174,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
             rows.append({'label': label, 'on': shown, 'extensions_on': sorted(on_set),
                          'method': method, 'optimizer': chosen.optimizer,
                          'stats': sessions.stats(list(recs.values())),
-                         'runs': [slim(r) for r in recs.values()]})
+                         'runs': [sessions.slim(r) for r in recs.values()]})
             (out / 'ablation.json').write_text(json.dumps(
                 {'sets': specs, 'methods': methods, 'rows': rows}, indent=1))
     sys.stderr.write('\n')

@@ -264,6 +264,25 @@ def plot_against(records: dict[str, dict[str, Any]], other_dir: Path, path: Path
     return out
 
 
+def slim(record: dict[str, Any]) -> dict[str, Any]:
+    """What a result file keeps of a session record (``stats`` needs it)."""
+    return {'scenario': record['scenario'], 'success': record['success'],
+            'corrections': record['corrections'], 'per_obstacle': record['per_obstacle'],
+            'contacts': [{'obstacle': c['obstacle']} for c in record['contacts']],
+            'optimization_ms': record['optimization_ms'],
+            'total_sim_time_s': record['total_sim_time_s'], 'wall_time_s': record['wall_time_s']}
+
+
+def tables(sets: dict[str, list[dict[str, Any]]]) -> str:
+    """One row per set (and all of them): solved, corrections, per obstacle, sim time."""
+    lines = [HEADER]
+    for spec, recs in sets.items():
+        lines.append(format_row(spec, stats(recs)))
+    if len(sets) > 1:
+        lines.append(format_row('all', stats([r for recs in sets.values() for r in recs])))
+    return '\n'.join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--out', required=True)
@@ -277,6 +296,9 @@ def main(argv: list[str] | None = None) -> int:
                     'prints the change scenario by scenario')
     ap.add_argument('--plot', help='with --compare: a figure of both (FILE.png, FILE.svg)')
     ap.add_argument('--quiet', action='store_true')
+    ap.add_argument('--data', metavar='FILE',
+                    help='also write the sessions per set with command, date and machine '
+                         '(bench/data/NAME.json, for bench/tables.py)')
     args = ap.parse_args(argv)
     from contact_path_teach.core.optimizers import DEFAULT_OPTIMIZER
     out = Path(args.out)
@@ -305,17 +327,12 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.write('\n')
     summary = {'method': args.method, 'optimizer': args.optimizer, 'params': args.params,
                'profile': args.profile, 'sets': {}}
-    print(HEADER)
-    everything = []
     for spec, recs in records.items():
-        s = stats(list(recs.values()))
-        summary['sets'][spec] = s
-        everything += list(recs.values())
-        print(format_row(spec, s))
+        summary['sets'][spec] = stats(list(recs.values()))
     if len(records) > 1:
-        s = stats(everything)
-        summary['all'] = s
-        print(format_row('all', s))
+        summary['all'] = stats([r for recs in records.values() for r in recs.values()])
+    sets_records = {spec: [slim(r) for r in recs.values()] for spec, recs in records.items()}
+    print(tables(sets_records))
     for spec, recs in records.items():
         failed = summary['sets'][spec]['failed']
         if failed:
@@ -327,6 +344,11 @@ def main(argv: list[str] | None = None) -> int:
             print('written:', *plot_against(flat, Path(args.compare), Path(args.plot),
                                             out.name))
     (out / 'summary.json').write_text(json.dumps(summary, indent=1))
+    if args.data:
+        from contact_path_teach.bench_data import bench_command, write_bench_data
+        write_bench_data(args.data, sets_records, bench_command(), method=args.method,
+                         optimizer=args.optimizer, params=args.params, profile=args.profile)
+        print(f'records written to {args.data}')
     return 0
 
 

@@ -125,6 +125,12 @@ SOURCES = {s.name: s for s in (
         'out/gen/s3 out/gen/s4 out/gen/s5 out/gen/s6 out/gen/s7 --limit 65 --limit 30 '
         '--config safe --config default --json out/touch_safety.json '
         '--plot docs/touch_safety.png --data bench/data/touch_safety.json'), 40),
+    Source('sessions', (
+        'python bench/sessions.py --out out/sessions --set patterns --set gen:1:60 '
+        '--set gen:2:60 --set gen:3:30 --set gen:4:30 --set gen:5:30 --set gen:6:30 '
+        '--set gen:7:30 --set gen:8:30 --set gen:9:30 --set gen:10:30 --set gen:11:30 '
+        '--set gen:12:30 --set gen:13:30 --set gen:14:30 --set gen:15:30 --set gen:16:30 '
+        '--set gen:17:30 --data bench/data/sessions.json',), 90),
     Source('touch_safety_low', (
         'for s in 1 2 3 4 5 6 7; do n=$([ $s -le 2 ] && echo 60 || echo 30); '
         'contact-path-teach generate --seed $s --count $n --out out/gen/s$s; done',
@@ -338,6 +344,7 @@ TABLES = {t.name: t for t in (
     Table('paper_comparison', ('paper_comparison',), _part('paper_comparison', 0)),
     Table('paper_lever', ('paper_comparison',), _part('paper_comparison', 1)),
     Table('ablation', ('ablation',), _records_table('ablation')),
+    Table('sessions', ('sessions',), _records_table('sessions')),
     Table('touch_safety', ('touch_safety',), _records_table('touch_safety', 'tables_of')),
     Table('touch_safety_low', ('touch_safety_low',),
           _records_table('touch_safety', 'tables_of')),
