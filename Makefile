@@ -37,6 +37,7 @@ experiment: install
 # python bench/tables.py --list names the others and --make all runs every one
 figures: install
 	$(PY) bench/tables.py --make fast
+	$(PY) tools/reference_tables.py
 
 clean:
 	rm -rf build out .pytest_cache
