@@ -60,7 +60,8 @@ class Table:
 
 
 # --- result files --------------------------------------------------------------------------
-GEN = 'contact-path-teach generate --seed {s} --count 60 --out out/generated{suffix}'
+# --resume: the files a previous run wrote are kept (each depends only on the seed and index)
+GEN = 'contact-path-teach generate --seed {s} --count 60 --out out/generated{suffix} --resume'
 SOURCES = {s.name: s for s in (
     Source('experiment', (
         'contact-path-teach experiment --out out/experiment --optimizer batch-search '
@@ -120,7 +121,7 @@ SOURCES = {s.name: s for s in (
         '--data bench/data/ablation.json',), 65),
     Source('touch_safety', (
         'for s in 1 2 3 4 5 6 7; do n=$([ $s -le 2 ] && echo 60 || echo 30); '
-        'contact-path-teach generate --seed $s --count $n --out out/gen/s$s; done',
+        'contact-path-teach generate --seed $s --count $n --out out/gen/s$s --resume; done',
         'python bench/touch_safety.py --scenarios config/scenarios out/gen/s1 out/gen/s2 '
         'out/gen/s3 out/gen/s4 out/gen/s5 out/gen/s6 out/gen/s7 --limit 65 --limit 30 '
         '--config safe --config default --json out/touch_safety.json '
@@ -133,7 +134,7 @@ SOURCES = {s.name: s for s in (
         '--set gen:17:30 --data bench/data/sessions.json',), 90),
     Source('touch_safety_low', (
         'for s in 1 2 3 4 5 6 7; do n=$([ $s -le 2 ] && echo 60 || echo 30); '
-        'contact-path-teach generate --seed $s --count $n --out out/gen/s$s; done',
+        'contact-path-teach generate --seed $s --count $n --out out/gen/s$s --resume; done',
         'python bench/touch_safety.py --scenarios config/scenarios out/gen/s1 out/gen/s2 '
         'out/gen/s3 out/gen/s4 out/gen/s5 out/gen/s6 out/gen/s7 --limit 25 --limit 20 '
         '--config safe --config default --json out/touch_safety_low.json '
@@ -143,7 +144,8 @@ SOURCES = {s.name: s for s in (
         '--set contact_normal_cone_deg=45 --json out/touch_safety_cone.json '
         '--data bench/data/touch_safety_cone.json',), 15),
     *(Source(f'touch_safety_{arm}', (
-        f'contact-path-teach generate --arm {arm} --seed 1 --count 60 --out out/generated_{arm}',
+        f'contact-path-teach generate --arm {arm} --seed 1 --count 60 '
+        f'--out out/generated_{arm} --resume',
         f'python bench/touch_safety.py --scenarios config/scenarios/{arm} out/generated_{arm} '
         f'--limit 65 --config safe --config default --json out/touch_safety_{arm}.json '
         f'--data bench/data/touch_safety_{arm}.json'), 60) for arm in ('ur5', 'panda')),
@@ -152,7 +154,8 @@ SOURCES = {s.name: s for s in (
         f'--optimizer nelder-mead-paper --workers 1 --no-plots --out out/experiment_{arm} '
         f'--data bench/data/experiment_{arm}.json',), 5) for arm in ('ur5', 'panda')),
     *(Source(f'experiment_generated_{arm}', (
-        f'contact-path-teach generate --arm {arm} --seed 1 --count 60 --out out/generated_{arm}',
+        f'contact-path-teach generate --arm {arm} --seed 1 --count 60 '
+        f'--out out/generated_{arm} --resume',
         f'contact-path-teach experiment --arm {arm} --scenarios out/generated_{arm} '
         f'--method joint --optimizer batch-search --optimizer nelder-mead-paper --workers 1 '
         f'--no-plots --out out/experiment_generated_{arm} '
