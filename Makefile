@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= $(shell python3 -c 'import random; print(random.randint(100, 200))')
 
-.PHONY: install demo run test experiment figures clean
+.PHONY: install demo run test experiment figures figures-all clean
 
 $(STAMP): requirements.txt setup.py package.xml $(wildcard msg_defs/msg/*.msg) msg_defs/CMakeLists.txt
 	python3 -m venv $(VENV)
@@ -37,6 +37,11 @@ experiment: install
 # python bench/tables.py --list names the others and --make all runs every one
 figures: install
 	$(PY) bench/tables.py --make fast
+	$(PY) tools/reference_tables.py
+
+# every bench's data (hours on a 2-core machine), then every table
+figures-all: install
+	$(PY) bench/tables.py --make all
 	$(PY) tools/reference_tables.py
 
 clean:
