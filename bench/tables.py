@@ -362,7 +362,8 @@ TABLES = {t.name: t for t in (
 # --- docs blocks ---------------------------------------------------------------------------
 def _machine(data: dict[str, Any]) -> str:
     m = data['machine']
-    return f'{m.get("cpu", "?")}, {m.get("cores", "?")} cores'
+    load = f', load {m["load_5min"]:g}' if m.get('load_5min') is not None else ''
+    return f'{m.get("cpu", "?")}, {m.get("cores", "?")} cores{load}'
 
 
 def _link(path: Path, page: Path) -> str:

@@ -28,7 +28,8 @@ DATA_DIR = REPO / 'bench' / 'data'
 
 
 def machine() -> dict[str, Any]:
-    """What the figures were measured on: CPU model, cores, OS, Python."""
+    """What the figures were measured on: CPU model, cores, OS, Python, and the load average
+    when they were written (wall times and times per correction follow it)."""
     cpu = platform.processor() or platform.machine()
     try:
         for line in Path('/proc/cpuinfo').read_text().splitlines():
@@ -37,8 +38,12 @@ def machine() -> dict[str, Any]:
                 break
     except OSError:
         pass
+    try:
+        load = round(os.getloadavg()[1], 1)    # the last 5 minutes: other jobs slow the times
+    except OSError:
+        load = None
     return {'cpu': cpu, 'cores': os.cpu_count(), 'system': platform.platform(terse=True),
-            'python': platform.python_version()}
+            'python': platform.python_version(), 'load_5min': load}
 
 
 def _commit() -> str | None:
