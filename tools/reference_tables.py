@@ -126,17 +126,18 @@ def launch_table() -> str:
 
 
 def extensions_table() -> str:
-    from contact_path_teach.profiles import EXTENSIONS
+    from contact_path_teach.profiles import EXTENSIONS, PROFILES, profile
 
     def settings(values: dict[str, Any] | None) -> str:
         return ', '.join(f'`{k.split(".")[-1]}: {_value(v)}`' for k, v in (values or {}).items())
-    lines = ['| extension | what | off (as in the paper) | on in | works through |',
-             '|---|---|---|---|---|']
+    on_in = {name: set(profile(name).extensions_on) for name in PROFILES}
+    lines = ['| extension | what | off (as in the paper) | on | on in the profiles | works '
+             'through |', '|---|---|---|---|---|---|']
     for e in EXTENSIONS:
+        profiles = ', '.join(n for n in PROFILES if e.name in on_in[n]) or '-'
         lines.append(f'| `{e.name}`{" (opt-in)" if e.opt_in else ""} | {_cell(e.what)} | '
-                     f'{settings(e.off)} | '
-                     f'{"the safe profile: " + settings(e.on) if e.opt_in else "default, safe"} | '
-                     f'{", ".join(e.needs) or "-"} |')
+                     f'{settings(e.off)} | {settings(e.on) or "config/teaching.yaml's value"} | '
+                     f'{profiles} | {", ".join(e.needs) or "-"} |')
     return '\n'.join(lines)
 
 
