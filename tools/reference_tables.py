@@ -136,7 +136,7 @@ def extensions_table() -> str:
     for e in EXTENSIONS:
         profiles = ', '.join(n for n in PROFILES if e.name in on_in[n]) or '-'
         lines.append(f'| `{e.name}`{" (opt-in)" if e.opt_in else ""} | {_cell(e.what)} | '
-                     f'{settings(e.off)} | {settings(e.on) or "config/teaching.yaml's value"} | '
+                     f'{settings(e.off)} | {settings(e.on) or "as in config/teaching.yaml"} | '
                      f'{profiles} | {", ".join(e.needs) or "-"} |')
     return '\n'.join(lines)
 
