@@ -21,6 +21,7 @@ import argparse
 from functools import lru_cache
 import importlib
 import math
+import os
 from pathlib import Path
 import re
 import sys
@@ -49,6 +50,8 @@ def declared(node: str) -> tuple[dict[str, Any], ...]:
     """Every parameter ``node`` declares through ``declare``, in order: its name and default
     (as declared), and from the node's own ParameterDescriptor (what ``ros2 param describe``
     shows) its description, allowed values (``additional_constraints``) and read-only flag."""
+    # the node only declares its parameters: no discovery beyond this machine
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     import rclpy
     from rclpy.parameter import Parameter
     module_name, class_name, needs = NODES[node]
