@@ -41,8 +41,8 @@ END = '<!-- /table -->'
 
 @dataclass(frozen=True)
 class Source:
-    """One result file: how it is made (shell commands run from the repository, in order; the
-    last writes bench/data/<name>.json) and about how long that takes on this machine."""
+    """One result file: how it is made (shell commands run from the repository, in order; one
+    of them writes bench/data/<name>.json) and about how long that takes on this machine."""
 
     name: str
     steps: tuple[str, ...]
@@ -65,7 +65,8 @@ GEN = 'contact-path-teach generate --seed {s} --count 60 --out out/generated{suf
 SOURCES = {s.name: s for s in (
     Source('experiment', (
         'contact-path-teach experiment --out out/experiment --optimizer batch-search '
-        '--optimizer nelder-mead-paper --workers 1 --data bench/data/experiment.json',),
+        '--optimizer nelder-mead-paper --workers 1 --data bench/data/experiment.json',
+        'cp out/experiment/success_table.png out/experiment/corrections_boxplot.png docs/'),
         1.5, fast=True),
     Source('stop_latency', (
         'python bench/stop_latency.py --out out/stop_latency '

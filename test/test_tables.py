@@ -155,7 +155,8 @@ def test_every_table_names_result_files_that_say_how_they_are_made():
         for source in table.sources:
             assert source in tables.SOURCES, f'{table.name}: no command makes {source}'
     for source in tables.SOURCES.values():
-        assert f'--data bench/data/{source.name}.json' in source.steps[-1], source.name
+        assert any(f'--data bench/data/{source.name}.json' in step for step in source.steps), \
+            source.name
     used = set()
     for page in (REPO / 'docs').glob('*.md'):
         used |= set(tables.MARKER.findall(page.read_text()))
