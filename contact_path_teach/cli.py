@@ -281,7 +281,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     if args.data:
         from contact_path_teach.bench_data import bench_command, write_bench_data
         write_bench_data(args.data, summary['runs'],
-                         bench_command(program='contact-path-teach'),
+                         bench_command(['contact-path-teach', *args.argv],
+                                       program='contact-path-teach'),
                          workers=args.workers, wall_time_s=summary['wall_time_s'],
                          paper=PAPER)
         print(f'records written to {args.data}')
@@ -561,6 +562,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)    # for result files' command
     try:
         return args.func(args)
     except ContactPathTeachError as exc:

@@ -69,8 +69,14 @@ def test_experiment_folder_has_boxplot_and_table(tmp_path):
     for name in ('pattern02.yaml', 'pattern06.yaml'):
         (tmp_path / 'in' / name).write_text(open(f'config/scenarios/{name}').read())
     assert main(['experiment', '--out', str(tmp_path / 'exp'), '--method', 'joint',
-                 '--scenarios', str(tmp_path / 'in'), '--workers', '1']) == 0
+                 '--scenarios', str(tmp_path / 'in'), '--workers', '1',
+                 '--data', str(tmp_path / 'data.json')]) == 0
     out = tmp_path / 'exp'
+    from contact_path_teach.bench_data import load_bench_data
+    data = load_bench_data(tmp_path / 'data.json')       # the result file bench/tables.py reads
+    assert data['command'].startswith('contact-path-teach experiment --out ')
+    assert [r['scenario'] for r in data['records']] == ['pattern02', 'pattern06']
+    assert all(len(r['optimization_ms']) == r['corrections'] for r in data['records'])
     _check_png(out / 'corrections_boxplot.png')
     img = mpimg.imread(out / 'success_table.png')
     assert img.shape[1] == 800 and img[..., :3].std() > 0.05
